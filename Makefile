@@ -1,0 +1,23 @@
+# Two commands do all set-up on a fresh machine (see README.md):
+#   make run    create .venv, install, run the paper's T-maze experiment (headless, default config)
+#   make test   create .venv, install with the test extra, run the test suite
+PYTHON ?= python3
+VENV ?= .venv
+export OPENBLAS_NUM_THREADS ?= 1
+export LP_NUM_THREADS ?= 0
+export MUJOCO_GL ?= egl
+
+$(VENV)/.installed: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(VENV)/bin/pip install --quiet --upgrade pip
+	$(VENV)/bin/pip install --quiet -e '.[test]'
+	touch $@
+
+.PHONY: install run test
+install: $(VENV)/.installed
+
+run: $(VENV)/.installed
+	$(VENV)/bin/tamwg drive --route left --out runs/drive-left
+
+test: $(VENV)/.installed
+	$(VENV)/bin/python -m pytest -q

@@ -1,0 +1,1 @@
+"""Controllers: PD heading control and the motion executor that carries out decisions."""

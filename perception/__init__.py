@@ -1,0 +1,1 @@
+"""Perception: pure functions from sensor arrays (images, range scans) to percepts."""

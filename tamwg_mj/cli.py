@@ -1,0 +1,53 @@
+"""The ``tamwg`` command line: one sub-command per module in ``tamwg_mj.commands``.
+
+Each command module defines ``register(subparsers)``, which adds its parser and sets
+``func`` to a callable taking the parsed arguments and returning an exit code.
+User errors (``UserError``) print one line and exit with code 2, without a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import sys
+
+# Thread pools: numpy/opencv each load their own OpenBLAS and llvmpipe spawns render threads;
+# on 2 cores, oversubscription made a model step 20x slower. Set before those imports.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("LP_NUM_THREADS", "0")
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+from tamwg_mj.errors import UserError  # noqa: E402
+
+COMMANDS = [
+    "tamwg_mj.commands.build_assets",
+    "tamwg_mj.commands.drive",
+]
+
+
+def make_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="tamwg", description="TAM-WG rat navigation model on a MuJoCo wheeled robot.")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for name in COMMANDS:
+        importlib.import_module(name).register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = make_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except UserError as exc:
+        print(f"tamwg: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("tamwg: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,128 @@
+"""Build frozen dataclasses from TOML tables, with one-line errors that name the key.
+
+Every config section is a frozen dataclass whose fields carry their defaults; this module turns a
+parsed TOML table into such a dataclass, refusing unknown keys (with a did-you-mean), wrong types
+and, through each dataclass's ``__post_init__``, out-of-range values.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import tomllib
+import types
+import typing
+from pathlib import Path
+from typing import Any, TypeVar
+
+from tamwg_mj.errors import ConfigError, UserError
+
+T = TypeVar("T")
+
+
+def read_toml(path: str | Path) -> dict[str, Any]:
+    """Parse a TOML file; a missing or malformed file is a UserError naming the file."""
+    p = Path(path)
+    try:
+        with p.open("rb") as fh:
+            return tomllib.load(fh)
+    except FileNotFoundError:
+        raise UserError(f"config file '{p}' not found: check the path given to --config") from None
+    except IsADirectoryError:
+        raise UserError(f"config file '{p}' is a folder: give the path of a .toml file") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise UserError(f"config file '{p}' is not valid TOML: {exc}") from None
+
+
+def _type_name(tp: Any) -> str:
+    return getattr(tp, "__name__", str(tp))
+
+
+def _convert(value: Any, tp: Any, key: str) -> Any:
+    """Convert one TOML value to the annotated type, or raise ConfigError naming ``key``."""
+    origin = typing.get_origin(tp)
+    args = typing.get_args(tp)
+    if origin in (typing.Union, types.UnionType):
+        if value is None and type(None) in args:
+            return None
+        inner = [a for a in args if a is not type(None)]
+        errors = []
+        for a in inner:
+            try:
+                return _convert(value, a, key)
+            except ConfigError as exc:
+                errors.append(exc.problem)
+        raise ConfigError(key, errors[0] if errors else "unsupported value")
+    if dataclasses.is_dataclass(tp):
+        if not isinstance(value, dict):
+            raise ConfigError(key, f"expected a table, got {type(value).__name__}")
+        return build(tp, value, prefix=key)
+    if origin is tuple:
+        if not isinstance(value, (list, tuple)):
+            raise ConfigError(key, f"expected an array, got {type(value).__name__}")
+        if len(args) == 2 and args[1] is Ellipsis:
+            return tuple(_convert(v, args[0], f"{key}[{i}]") for i, v in enumerate(value))
+        if len(value) != len(args):
+            raise ConfigError(key, f"expected an array of {len(args)} values, got {len(value)}")
+        return tuple(_convert(v, a, f"{key}[{i}]") for i, (v, a) in enumerate(zip(value, args)))
+    if origin is typing.Literal:
+        if value not in args:
+            choices = ", ".join(repr(a) for a in args)
+            raise ConfigError(key, f"must be one of {choices}, got {value!r}")
+        return value
+    if tp is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(key, f"expected true or false, got {value!r}")
+        return value
+    if tp is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(key, f"expected an integer, got {value!r}")
+        return value
+    if tp is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(key, f"expected a number, got {value!r}")
+        return float(value)
+    if tp is str:
+        if not isinstance(value, str):
+            raise ConfigError(key, f"expected a string, got {value!r}")
+        return value
+    raise ConfigError(key, f"unsupported config type {_type_name(tp)}")
+
+
+def build(cls: type[T], data: dict[str, Any] | None = None, *, prefix: str = "") -> T:
+    """Instantiate dataclass ``cls`` from ``data``; fields absent from ``data`` keep defaults."""
+    data = dict(data or {})
+    hints = typing.get_type_hints(cls)
+    fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
+    for key in data:
+        if key not in fields:
+            full = f"{prefix}.{key}" if prefix else key
+            close = difflib.get_close_matches(key, list(fields), n=1, cutoff=0.6)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            known = ", ".join(sorted(fields))
+            raise ConfigError(full, f"unknown key{hint}; known keys here: {known}")
+    kwargs = {}
+    for name, value in data.items():
+        full = f"{prefix}.{name}" if prefix else name
+        kwargs[name] = _convert(value, hints[name], full)
+    try:
+        return cls(**kwargs)
+    except ConfigError as exc:
+        if prefix and not exc.key.startswith(prefix):
+            raise ConfigError(f"{prefix}.{exc.key}", exc.problem) from None
+        raise
+
+
+def to_dict(obj: Any) -> Any:
+    """A JSON/TOML-friendly copy of a (nested) config dataclass."""
+    if dataclasses.is_dataclass(obj):
+        return {f.name: to_dict(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
+    if isinstance(obj, (list, tuple)):
+        return [to_dict(v) for v in obj]
+    return obj
+
+
+def require(condition: bool, key: str, problem: str) -> None:
+    """Raise ConfigError(key, problem) unless ``condition`` holds (for ``__post_init__``)."""
+    if not condition:
+        raise ConfigError(key, problem)

@@ -1,0 +1,97 @@
+"""AffordancesSL: the affordances state layer of TAM [paper 3.5].
+
+Nodes are created on demand: the AffordancesFDL pattern is searched for among the stored ones;
+if none is similar a new node stores it, otherwise the recognised node is activated and stores
+the most recent pattern. Each node has an adaptive critic (a value) and eight actors, one per
+absolute direction, with eligibility traces.
+
+Reinforcement (docs/model.md, "TAM learning"): positive, proportional to hunger, when the last
+movement let the rat perceive food; a small negative value when it did not, which is treated as
+terminal (the critic's prediction of the next state is dropped) [reference 1, ``reinforce``].
+The TD error delta = R + gamma * V(s') - V(s) trains the critic of the state the move left and
+every actor through its eligibility trace, w += alpha * delta * e, then e *= lambda.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from tamwg_mj.model.fdl import similarities
+from tamwg_mj.model.params import N_DIRECTIONS, TAMParams
+
+
+class AffordancesSL:
+    """Affordance states with one actor-critic each."""
+
+    def __init__(self, params: TAMParams, pattern_size: int) -> None:
+        self.p = params
+        self.patterns = np.zeros((0, pattern_size))
+        self.value = np.zeros(0)
+        self.actors = np.zeros((0, N_DIRECTIONS))
+        self.traces = np.zeros((0, N_DIRECTIONS))
+        self.current: int | None = None
+        self.previous: int | None = None
+        self.last_delta = 0.0
+
+    @property
+    def n_states(self) -> int:
+        return self.patterns.shape[0]
+
+    def reset_trial(self) -> None:
+        """A new trial: no TD link to the last trial's final state; traces cleared."""
+        self.current = None
+        self.previous = None
+        self.traces[:] = 0.0
+
+    def recognise(self, afdl: np.ndarray) -> tuple[int, bool]:
+        """Activate (or create) the state of pattern ``afdl``; returns (state, changed)."""
+        sims = similarities(afdl, self.patterns)
+        if sims.size and sims.max() >= self.p.similarity:
+            state = int(np.argmax(sims))
+            self.patterns[state] = afdl
+        else:
+            state = self.n_states
+            self.patterns = np.vstack([self.patterns, afdl[None, :]])
+            self.value = np.append(self.value, 0.0)
+            self.actors = np.vstack([self.actors, np.zeros((1, N_DIRECTIONS))])
+            self.traces = np.vstack([self.traces, np.zeros((1, N_DIRECTIONS))])
+        self.previous, self.current = self.current, state
+        changed = self.previous is None or self.previous != state
+        return state, changed
+
+    def reinforce(self, reinforcement: float) -> float:
+        """TD update for the move that led from the previous state to the current one."""
+        prev, cur = self.previous, self.current
+        if prev is None or cur is None:
+            self.last_delta = 0.0
+            return 0.0
+        p = self.p
+        future = 0.0 if reinforcement < 0 else p.gamma * self.value[cur]
+        delta = reinforcement + future - self.value[prev]
+        self.value[prev] += p.critic_rate * delta
+        self.actors += p.actor_rate * delta * self.traces
+        np.clip(self.actors, -p.weight_limit, p.weight_limit, out=self.actors)
+        self.traces *= p.trace_decay
+        self.last_delta = float(delta)
+        return float(delta)
+
+    def mark(self, direction: int) -> None:
+        """The rat is about to move in ``direction`` from the current state: full eligibility."""
+        if self.current is not None:
+            self.traces[self.current, direction] = 1.0
+
+    def weights(self) -> np.ndarray:
+        """The eight actor weights of the current state (zeros before any state)."""
+        if self.current is None:
+            return np.zeros(N_DIRECTIONS)
+        return self.actors[self.current].copy()
+
+    def state(self) -> dict[str, np.ndarray]:
+        return {"asl.patterns": self.patterns, "asl.value": self.value,
+                "asl.actors": self.actors, "asl.traces": self.traces}
+
+    def load_state(self, arrays: dict[str, np.ndarray]) -> None:
+        self.patterns = np.array(arrays["asl.patterns"], dtype=float)
+        self.value = np.array(arrays["asl.value"], dtype=float)
+        self.actors = np.array(arrays["asl.actors"], dtype=float)
+        self.traces = np.array(arrays["asl.traces"], dtype=float)

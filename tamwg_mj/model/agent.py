@@ -1,0 +1,155 @@
+"""TamWgAgent: the 17 modules of TAM-WG wired into one step [paper Fig. 5, Fig. 6].
+
+One ``step`` is one model iteration: Rat reads the percept and odometry; Drive updates; the
+perceptual schemas feed their feature detector layers; AffordancesSL recognises the affordance
+state and learns; PlaceCellL feeds WorldGraphL, which recognises the place and learns;
+MotivationalS sums I; ActionSelectionS picks the winner. The order follows paper 3.5 and 3.15.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from perception.percept import Percept
+from tamwg_mj.config.maze import MazeConfig
+from tamwg_mj.model.affordances_sl import AffordancesSL
+from tamwg_mj.model.drive import Drive
+from tamwg_mj.model.fdl import FeatureDetectorLayer, InputPCL
+from tamwg_mj.model.motivation import ActionSelectionS, MotivationalS, direction_to_heading
+from tamwg_mj.model.params import N_CELLS, ModelParams
+from tamwg_mj.model.rat import Rat
+from tamwg_mj.model.schemas import AffordancesPS, DynamicRL, LandmarksPS, WallsPS
+from tamwg_mj.model.world_graph import WorldGraphL
+
+
+@dataclass(frozen=True)
+class FoodSignal:
+    """What the world says about food at this step (perceived food comes in the Percept)."""
+
+    eaten: bool = False
+
+
+@dataclass(frozen=True)
+class Decision:
+    """ActionSelectionS's output and every module's activity at this step."""
+
+    turn_deg: float
+    heading_deg: float
+    displacement_m: float
+    diagnostics: dict[str, object] = field(default_factory=dict)
+
+
+def maze_bounds(maze: MazeConfig) -> tuple[float, float, float, float]:
+    """The bounding box of the maze's free space (xmin, xmax, ymin, ymax)."""
+    rects = maze.corridors()
+    return (min(r[0] for r in rects), max(r[1] for r in rects),
+            min(r[2] for r in rects), max(r[3] for r in rects))
+
+
+class TamWgAgent:
+    """The TAM-WG model."""
+
+    def __init__(self, params: ModelParams, maze: MazeConfig, seed: int) -> None:
+        self.params = params
+        self.landmark_names = tuple(p.colour for p in maze.posts)
+        self.start_xy = (maze.start[0], maze.start[1])
+        seeds = np.random.SeedSequence(seed).spawn(2)
+        init_rng = np.random.default_rng(seeds[0])
+        self.rng = np.random.default_rng(seeds[1])       # the model's noise at run time
+        f, s = params.fdl, params.schema
+        n_lm = len(self.landmark_names)
+        # --- the 17 modules, by their paper names ---------------------------------------------
+        self.Rat = Rat()
+        self.Drive = Drive(params.drive)
+        self.AffordancesPS = AffordancesPS(s)
+        self.AffordancesFDL = FeatureDetectorLayer("AffordancesFDL", N_CELLS, f, init_rng)
+        self.AffordancesSL = AffordancesSL(params.tam, f.units)
+        self.WallsPS = WallsPS()
+        self.WallsFDL = FeatureDetectorLayer("WallsFDL", N_CELLS, f, init_rng)
+        self.DynamicRL = DynamicRL(s, maze_bounds(maze))
+        self.PathIntFDL = FeatureDetectorLayer("PathIntFDL", s.drl_size ** 2, f, init_rng)
+        self.LandmarksPS = LandmarksPS(s, self.landmark_names)
+        self.LandmarksFDL = [FeatureDetectorLayer(f"LandmarksFDL{k + 1}", 2 * N_CELLS, f, init_rng)
+                             for k in range(n_lm)]
+        self.LandmarksL = FeatureDetectorLayer("LandmarksL", n_lm * f.units, f, init_rng)
+        self.InputPCL = InputPCL(s.ipcl_gains)
+        self.PlaceCellL = FeatureDetectorLayer("PlaceCellL", 3 * f.units, f, init_rng)
+        self.WorldGraphL = WorldGraphL(params.wg, f.units)
+        self.MotivationalS = MotivationalS(params.action, params.tam, params.wg,
+                                           s.affordance_sigma, self.rng)
+        self.ActionSelectionS = ActionSelectionS(params.action)
+        self.trial_step = 0
+
+    @property
+    def layers(self) -> list[FeatureDetectorLayer]:
+        return [self.AffordancesFDL, self.WallsFDL, self.PathIntFDL, *self.LandmarksFDL,
+                self.LandmarksL, self.PlaceCellL]
+
+    def reset_trial(self, start_xy: tuple[float, float] | None = None) -> None:
+        """A new trial: the experimenter puts the rat back at the start."""
+        self.Rat.reset_trial()
+        self.DynamicRL.reset(start_xy or self.start_xy)
+        self.AffordancesSL.reset_trial()
+        self.WorldGraphL.reset_trial()
+        self.trial_step = 0
+
+    def reinforcement(self, food_seen: bool, ate: bool, reward: float, level: float) -> float:
+        """Positive when the last movement let the rat perceive (or eat) food, else negative."""
+        tam = self.params.tam
+        if food_seen or ate:
+            return tam.food_seen_reward * level + reward
+        return -tam.no_food_penalty
+
+    def step(self, percept: Percept, odometry: tuple[float, float, float],
+             food: FoodSignal = FoodSignal()) -> Decision:
+        rat = self.Rat.observe(percept, odometry)
+        food_seen = rat.food_bearing is not None
+        drive = self.Drive.step(ate=food.eaten, food_seen=food_seen)
+        level = drive.previous / self.params.drive.max_hunger
+        r = self.reinforcement(food_seen, food.eaten, drive.reward, level)
+        # TAM: affordances -> state -> actor-critic.
+        aps = self.AffordancesPS(rat.turns)
+        afdl = self.AffordancesFDL(aps)
+        aff_state, changed = self.AffordancesSL.recognise(afdl)
+        delta_tam = self.AffordancesSL.reinforce(r)
+        # WG: walls, path integration and landmarks -> place cells -> world graph.
+        wps = self.WallsPS(aps)
+        wfdl = self.WallsFDL(wps)
+        if self.trial_step > 0:
+            self.DynamicRL.move(*rat.moved)
+        pips = self.DynamicRL()
+        pifdl = self.PathIntFDL(pips)
+        lps = self.LandmarksPS(rat.landmarks)
+        lfdls = [layer(lps[k]) for k, layer in enumerate(self.LandmarksFDL)]
+        lfdl = self.LandmarksL(np.concatenate(lfdls))
+        ipcl = self.InputPCL(wfdl, pifdl, lfdl)
+        pcl = self.PlaceCellL(ipcl)
+        delta_wg = self.WorldGraphL.reinforce(r, pcl)
+        node = self.WorldGraphL.update(pcl, rat.heading_index, changed, (rat.x, rat.y))
+        ex = self.WorldGraphL.expectations(pcl)
+        # Motivation and action selection.
+        fields = self.MotivationalS(list(rat.turns), rat.heading_index,
+                                    self.AffordancesSL.weights(), ex, rat.food_bearing, level)
+        if rat.turns:
+            action = self.ActionSelectionS(fields, list(rat.turns), rat.clearances,
+                                           rat.heading_index)
+            turn, direction, disp = action.turn_deg, action.direction, action.displacement_m
+        else:
+            # Nothing afforded (e.g. every range reading lost): look round, do not move.
+            turn, direction, disp = 90, (rat.heading_index + 2) % 8, 0.0
+        self.AffordancesSL.mark(direction)
+        self.WorldGraphL.mark(direction, pcl)
+        self.trial_step += 1
+        diagnostics: dict[str, object] = {
+            "aPS": aps, "wPS": wps, "lPS": lps, "piPS": pips, "aFDL": afdl, "wFDL": wfdl,
+            "piFDL": pifdl, "lFDL": np.stack(lfdls), "lL": lfdl, "iPCL": ipcl, "pcl": pcl,
+            "AF": fields.af, "ST": fields.st, "RE_TAM": fields.re_tam, "RE_WG": fields.re_wg,
+            "I": fields.total, "wg_expectations": ex, "wg_node": node,
+            "aff_state": aff_state, "aff_changed": changed, "drive": drive.hunger,
+            "reinforcement": r, "reward": drive.reward, "delta_tam": delta_tam,
+            "delta_wg": delta_wg, "heading_index": rat.heading_index, "turns": rat.turns,
+            "food_seen": food_seen,
+        }
+        return Decision(float(turn), direction_to_heading(direction), float(disp), diagnostics)

@@ -1,0 +1,109 @@
+"""The generic feature detector layer and the paper's layers built from it [paper 3.4-3.14].
+
+A FeatureDetectorLayer has 400 units in 5 neighbourhoods of 80 (a 20 x 20 grid, row-major).
+Each input cell is connected at random to 50% of the units with a U(0, 1) weight, and each
+unit's incoming weights sum to 1. At every step the units' linear activations compete inside
+each neighbourhood: the 20 strongest, in rank order k = 0..19, output (20 - k)/20, the rest 0.
+Learning is normalised Hebbian: a winner's weights from active inputs grow by the factor
+(1 + rate * x_i * y_j), then the unit's weights are renormalised [reference 3].
+
+For speed the weights are kept unnormalised with each unit's weight sum beside them; the
+effective weight W_ij / sum_i W_ij is exactly the normalised weight, and only the weights from
+active inputs to winning units are touched.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from tamwg_mj.model.params import FDLParams
+
+
+class FeatureDetectorLayer:
+    """Competitive layer with normalised Hebbian learning."""
+
+    def __init__(self, name: str, n_in: int, params: FDLParams, rng: np.random.Generator) -> None:
+        self.name = name
+        self.n_in = n_in
+        self.n_out = params.units
+        self.hoods = params.neighbourhoods
+        self.winners = params.winners
+        self.rate = params.learning_rate
+        mask = rng.random((n_in, self.n_out)) < params.connectivity
+        weights = rng.random((n_in, self.n_out)) * mask
+        # A unit with no connection at all (only possible for tiny inputs) gets one.
+        for j in np.flatnonzero(weights.sum(axis=0) == 0):
+            weights[rng.integers(n_in), j] = 1.0
+        # Stored unit-major (row j = unit j's incoming weights), float32: the Hebbian update
+        # touches the winners' rows only, and halving the memory traffic halves its cost.
+        self.wt = np.ascontiguousarray(weights.T, dtype=np.float32)
+        self.colsum = self.wt.sum(axis=1, dtype=np.float64)
+        self._rank_code = (self.winners - np.arange(self.winners)) / self.winners
+        self.output = np.zeros(self.n_out)
+
+    def normalized_weights(self) -> np.ndarray:
+        """The effective weights, (n_in, n_out): each unit's incoming weights sum to 1."""
+        return (self.wt / self.colsum[:, None]).T
+
+    def __call__(self, x: np.ndarray, learn: bool = True) -> np.ndarray:
+        x = np.asarray(x, dtype=np.float32).ravel()
+        active = np.flatnonzero(x > 0)
+        if active.size * 4 < self.n_in:
+            act = (self.wt[:, active] @ x[active]) / self.colsum
+        else:
+            act = (self.wt @ x) / self.colsum
+        size = self.n_out // self.hoods
+        # Stable sort on -act: equal activations keep index order (the first max wins).
+        order = np.argsort(-act.reshape(self.hoods, size), axis=1, kind="stable")[:, : self.winners]
+        winners = (order + (np.arange(self.hoods) * size)[:, None]).ravel()
+        y = np.zeros(self.n_out)
+        y[winners] = np.tile(self._rank_code, self.hoods)
+        if learn and self.rate > 0 and active.size:
+            idx = np.ix_(winners, active)
+            block = self.wt[idx]
+            grown = block * (1.0 + np.float32(self.rate) * np.outer(y[winners], x[active])
+                             ).astype(np.float32)
+            self.colsum[winners] += (grown - block).sum(axis=1, dtype=np.float64)
+            self.wt[idx] = grown
+        self.output = y
+        return y
+
+    def state(self) -> dict[str, np.ndarray]:
+        return {f"{self.name}.weights": self.wt, f"{self.name}.colsum": self.colsum}
+
+    def load_state(self, arrays: dict[str, np.ndarray]) -> None:
+        w = arrays[f"{self.name}.weights"]
+        if w.shape != self.wt.shape:
+            raise ValueError(f"{self.name}: saved weights have shape {w.shape}, "
+                             f"the model expects {self.wt.shape}")
+        self.wt = np.array(w, dtype=np.float32)
+        self.colsum = np.array(arrays[f"{self.name}.colsum"], dtype=float)
+
+
+def similarity(a: np.ndarray, b: np.ndarray) -> float:
+    """Min-overlap similarity sum(min(a, b)) / sum(b), in [0, 1] [reference 2a]."""
+    total = float(np.sum(b))
+    if total <= 0:
+        return 0.0
+    return float(np.minimum(a, b).sum() / total)
+
+
+def similarities(x: np.ndarray, stored: np.ndarray) -> np.ndarray:
+    """Min-overlap similarity of ``x`` to each row of ``stored`` (n, d)."""
+    if stored.shape[0] == 0:
+        return np.zeros(0)
+    totals = stored.sum(axis=1)
+    overlap = np.minimum(stored, x[None, :]).sum(axis=1)
+    return np.where(totals > 0, overlap / np.where(totals > 0, totals, 1.0), 0.0)
+
+
+class InputPCL:
+    """Input to the place cell layer: walls, path-integration and landmark layers, 1200 units
+    [paper 3.13], each part scaled by its gain (docs/model.md: why the walls part leads)."""
+
+    def __init__(self, gains: tuple[float, float, float]) -> None:
+        self.gains = gains
+
+    def __call__(self, wfdl: np.ndarray, pifdl: np.ndarray, lfdl: np.ndarray) -> np.ndarray:
+        gw, gp, gl = self.gains
+        return np.concatenate([gw * wfdl, gp * pifdl, gl * lfdl])

@@ -1,0 +1,113 @@
+"""MotivationalS and ActionSelectionS [paper 2.3, 3.16, 3.17].
+
+    I(i, t) = AF(i, t) + ST(i, t) + (RE_TAM(i, t) + noise_tam) + (RE_WG(i, t) + noise_wg)
+
+over the 80 cells; a winner-take-all over I, restricted to the cells of available affordances,
+gives the next heading (one of eight), the turn to it and the displacement.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from tamwg_mj.model.params import N_CELLS, N_DIRECTIONS, ActionParams, TAMParams, WGParams
+from tamwg_mj.model.schemas import TURN_CENTRES, absolute_direction, bump, turn_bumps, turn_to_cell
+
+
+@dataclass(frozen=True)
+class MotivationFields:
+    """The fields that sum to I (each 80 cells)."""
+
+    af: np.ndarray
+    st: np.ndarray
+    re_tam: np.ndarray
+    re_wg: np.ndarray
+    noise_tam: np.ndarray
+    noise_wg: np.ndarray
+    total: np.ndarray
+    allowed: np.ndarray     # bool mask of the cells the winner may take
+
+
+def action_affordances(turns: list[int]) -> list[int]:
+    """The turns the rat may take: the way back only when it is the sole option [reference 5]."""
+    forwardish = [t for t in turns if t != 180]
+    return forwardish if forwardish else list(turns)
+
+
+class MotivationalS:
+    """Builds the input I to action selection."""
+
+    def __init__(self, action: ActionParams, tam: TAMParams, wg: WGParams, aff_sigma: float,
+                 rng: np.random.Generator) -> None:
+        self.a, self.tam, self.wg = action, tam, wg
+        self.aff_sigma = aff_sigma
+        self.rng = rng
+
+    def __call__(self, turns: list[int], heading_index: int, tam_weights: np.ndarray,
+                 wg_expectations: np.ndarray, food_bearing: float | None,
+                 hunger_level: float) -> MotivationFields:
+        options = action_affordances(turns)
+        af = np.clip(turn_bumps(options, [1.0] * len(options), self.aff_sigma), 0.0, 1.0)
+        st = np.zeros(N_CELLS)
+        if food_bearing is not None:
+            centre = turn_to_cell(food_bearing)
+            st = bump(centre, self.a.stimulus_sigma, self.a.stimulus_gain * hunger_level)
+            if abs(abs(food_bearing) - 180.0) < 10.0:      # behind: code both ends
+                st = np.maximum(st, bump(80 - centre, self.a.stimulus_sigma,
+                                         self.a.stimulus_gain * hunger_level))
+        dirs = [absolute_direction(heading_index, t) for t in options]
+        re_tam = turn_bumps(options, [float(tam_weights[d]) for d in dirs], self.tam.re_sigma)
+        re_wg = turn_bumps(options, [float(wg_expectations[d]) for d in dirs], self.wg.re_sigma)
+        noise_tam = self.rng.uniform(0.0, self.a.noise_tam, N_CELLS)
+        noise_wg = self.rng.uniform(0.0, self.a.noise_wg, N_CELLS)
+        total = af + st + (re_tam + noise_tam) + (re_wg + noise_wg)
+        allowed = np.zeros(N_CELLS, dtype=bool)
+        for t in options:
+            for c in option_cells(t):
+                allowed[max(c - 2, 0): c + 3] = True
+        return MotivationFields(af, st, re_tam, re_wg, noise_tam, noise_wg, total, allowed)
+
+
+@dataclass(frozen=True)
+class Action:
+    """What ActionSelectionS decides."""
+
+    winner_cell: int
+    turn_deg: int           # relative turn, counter-clockwise positive, 180 = the way back
+    direction: int          # new absolute heading index, 0..7 (45 degrees each, 0 = east)
+    displacement_m: float
+
+
+class ActionSelectionS:
+    """Winner-take-all over I; the winner's turn, the new heading and the displacement."""
+
+    def __init__(self, params: ActionParams) -> None:
+        self.p = params
+
+    def __call__(self, fields: MotivationFields, turns: list[int], clearances: dict[int, float],
+                 heading_index: int) -> Action:
+        masked = np.where(fields.allowed, fields.total, -np.inf)
+        winner = int(np.argmax(masked))           # first max wins ties
+        options = action_affordances(turns)
+        turn = nearest_option(winner, options)
+        direction = absolute_direction(heading_index, turn)
+        room = clearances.get(turn, 0.0) - self.p.stop_distance
+        step = min(self.p.step_length, room)
+        return Action(winner, turn, direction, step if step >= self.p.min_step else 0.0)
+
+
+def option_cells(turn: int) -> list[int]:
+    """The cells at which a turn's bump is centred (the way back sits at both ends)."""
+    return [TURN_CENTRES[180], TURN_CENTRES[-180]] if turn == 180 else [TURN_CENTRES[turn]]
+
+
+def nearest_option(cell: int, options: list[int]) -> int:
+    """The available turn whose bump is centred nearest to ``cell``."""
+    return min(options, key=lambda t: min(abs(cell - c) for c in option_cells(t)))
+
+
+def direction_to_heading(direction: int) -> float:
+    """Absolute heading in degrees of a direction index."""
+    return float((direction % N_DIRECTIONS) * 45)

@@ -1,0 +1,141 @@
+"""Every parameter of the TAM-WG model, in one place, with its default and its source.
+
+Sources: [P] the seed paper (Barrera & Weitzenfeld), [V]/[R] the reference facts in
+shared/reference/tamwg-facts.md (section given), [D] our design choice (docs/model.md says why).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from tamwg_mj.config.loader import require
+
+N_CELLS = 80          # [P] cells of every linear perceptual schema
+N_DIRECTIONS = 8      # [P] the eight directions the rat can point to
+
+
+@dataclass(frozen=True)
+class DriveParams:
+    """Drive: hv = ((phv + alpha*d) - r*phv) + i*d, rv = (phv/mhv)*r  [P 3.2]."""
+
+    max_hunger: float = 1.0      # mhv; [V 7] used 20, we normalise to 1 [D]
+    initial: float = 0.6         # [D] between [V 7]'s 0.3*mhv start and 0.99*mhv in testing
+    alpha: float = 0.003         # [V 7] growth towards mhv at every step
+    reduction: float = 0.2       # r, registered when eating [V 7]
+    incentive: float = 0.15      # i, registered when food is perceived [V 7]
+
+    def __post_init__(self) -> None:
+        require(self.max_hunger > 0, "max_hunger", "must be > 0")
+        require(0 <= self.initial <= self.max_hunger, "initial", "must be in [0, max_hunger]")
+        for name in ("alpha", "reduction", "incentive"):
+            require(0 <= getattr(self, name) <= 1, name, "must be in [0, 1]")
+
+
+@dataclass(frozen=True)
+class FDLParams:
+    """Feature detector layers: 400 units, 5 neighbourhoods of 80 [P 3.4], 20 rank-coded
+    winners per neighbourhood and a 0.001 normalised Hebbian rate [V 3]."""
+
+    units: int = 400
+    neighbourhoods: int = 5
+    winners: int = 20
+    connectivity: float = 0.5    # [P 3.4] each input cell reaches 50% of the units
+    learning_rate: float = 0.001
+
+    def __post_init__(self) -> None:
+        require(self.units % self.neighbourhoods == 0, "units",
+                "must be a multiple of neighbourhoods")
+        require(0 < self.winners <= self.units // self.neighbourhoods, "winners",
+                "must be in (0, units/neighbourhoods]")
+        require(0 < self.connectivity <= 1, "connectivity", "must be in (0, 1]")
+        require(self.learning_rate >= 0, "learning_rate", "must be >= 0")
+
+
+@dataclass(frozen=True)
+class SchemaParams:
+    """Perceptual schemas."""
+
+    affordance_sigma: float = 2.0    # cells; [V 5] APS Gaussians
+    landmark_sigma: float = 3.0      # cells; [V 3] LPS Gaussians
+    landmark_max_distance: float = 5.0  # m mapped onto the 80 distance cells [D]
+    drl_size: int = 50               # [V 3] 50 x 50 dynamic remapping layer
+    drl_sigma: float = 2.0           # cells; [V 3] exp(-d^2/8)
+    # InputPCL gains of the walls, path-integration and landmarks parts [D]: the walls part
+    # carries the affordance state, which the paper says decides places (its Fig. 9b-9e).
+    ipcl_gains: tuple[float, float, float] = (1.0, 0.2, 0.2)
+
+    def __post_init__(self) -> None:
+        require(self.drl_size >= 10, "drl_size", "must be >= 10")
+        require(all(g >= 0 for g in self.ipcl_gains), "ipcl_gains", "must be >= 0")
+
+
+@dataclass(frozen=True)
+class TAMParams:
+    """AffordancesSL: states created on demand, one critic and eight actors each [P 3.5]."""
+
+    similarity: float = 0.8       # min-overlap similarity to recognise a stored aFDL state [D]
+    critic_rate: float = 0.2      # beta [D]; [V 1] 0.041 with a 20x larger input
+    actor_rate: float = 0.25      # alpha [D]
+    gamma: float = 0.85           # [V 1]
+    trace_decay: float = 0.8      # lambda of the actors' eligibility traces [V 1]
+    food_seen_reward: float = 1.0     # positive reinforcement, times phv/mhv [P 3.5]
+    no_food_penalty: float = 0.05     # negative reinforcement [P 3.5], [R 1] "small"
+    re_sigma: float = 4.0         # cells of the RE_TAM Gaussians [R 1]
+    weight_limit: float = 1.5     # actor weights stay in [-limit, limit] [D]
+
+
+@dataclass(frozen=True)
+class WGParams:
+    """WorldGraphL [P 3.15]."""
+
+    similarity: float = 0.65      # min-overlap similarity to recognise a place [D], [R 2a] 0.6
+    merge_similarity: float = 0.85  # two nodes both this active stand for one place [D]
+    critic_rate: float = 0.1      # general critic over place cells [D]
+    actor_rate: float = 0.05      # general actor over place cells [D]
+    node_rate: float = 0.25       # particular actor weight of each node [D]
+    gamma: float = 0.85           # [V 1]
+    trace_decay: float = 0.6      # eligibility of the particular (node) actors [D]
+    path_discount: float = 0.8    # expectation over a sequence of nodes [P 2.2], [D]
+    path_depth: int = 4           # nodes looked ahead [D]
+    re_sigma: float = 4.0         # cells of the RE_WG Gaussians [V 5]
+    weight_limit: float = 1.5
+
+    def __post_init__(self) -> None:
+        require(0 < self.similarity <= 1, "similarity", "must be in (0, 1]")
+        require(self.similarity <= self.merge_similarity <= 1, "merge_similarity",
+                "must be in [similarity, 1]")
+        require(self.path_depth >= 1, "path_depth", "must be >= 1")
+
+
+@dataclass(frozen=True)
+class ActionParams:
+    """MotivationalS and ActionSelectionS [P 3.16, 3.17]."""
+
+    stimulus_gain: float = 0.6    # ST peak height times phv/mhv [D]
+    stimulus_sigma: float = 4.0   # cells [D]
+    noise_tam: float = 0.25       # noise_tam ~ U(0, a) per cell [D]
+    noise_wg: float = 0.25        # noise_wg ~ U(0, a) per cell [D]
+    step_length: float = 0.5      # m moved forward per decision [D], [V 6] 0.1 in a 1.4 m maze
+    stop_distance: float = 0.25   # m kept to the wall ahead [D]
+    min_step: float = 0.1         # m; shorter moves are not made [D]
+
+    def __post_init__(self) -> None:
+        require(self.step_length > 0, "step_length", "must be > 0 m")
+        require(self.noise_tam >= 0 and self.noise_wg >= 0, "noise_tam", "must be >= 0")
+
+
+@dataclass(frozen=True)
+class ModelParams:
+    """All model parameters; a [model] table in the run config overrides any of them."""
+
+    drive: DriveParams = field(default_factory=DriveParams)
+    fdl: FDLParams = field(default_factory=FDLParams)
+    schema: SchemaParams = field(default_factory=SchemaParams)
+    tam: TAMParams = field(default_factory=TAMParams)
+    wg: WGParams = field(default_factory=WGParams)
+    action: ActionParams = field(default_factory=ActionParams)
+
+
+def default_config() -> ModelParams:
+    """The model's defaults (MuJoCo Playground style)."""
+    return ModelParams()

@@ -1,0 +1,65 @@
+"""Rat: the agent's view of its own state and of what it perceives [paper 3.1].
+
+In NSL the Rat module held the true pose and computed distances and angles to food and
+landmarks itself. Here those come from the robot's perception (a Percept) and odometry;
+Rat turns them into what the other modules read: the heading as one of eight directions,
+the movement since the last step (for DynamicRL), the landmarks by name, and the food.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from perception.percept import Percept
+from tamwg_mj.model.params import N_DIRECTIONS
+from tamwg_mj.model.schemas import snap_turn
+
+
+@dataclass(frozen=True)
+class RatState:
+    x: float
+    y: float
+    heading_deg: float
+    heading_index: int                              # nearest of the 8 directions, 0 = east
+    moved: tuple[float, float]                      # (dx, dy) since the last step
+    turns: tuple[int, ...]                          # available turns, snapped to 45 degrees
+    clearances: dict[int, float]                    # turn -> free distance along it
+    landmarks: dict[str, tuple[float, float]]       # name -> (bearing deg, distance m)
+    food_bearing: float | None
+    food_distance: float | None
+
+
+class Rat:
+    """Tracks odometry between steps and reads the percept."""
+
+    def __init__(self) -> None:
+        self._last_xy: tuple[float, float] | None = None
+
+    def reset_trial(self) -> None:
+        self._last_xy = None
+
+    def observe(self, percept: Percept, odometry: tuple[float, float, float]) -> RatState:
+        x, y, theta = (float(v) for v in odometry)
+        moved = (0.0, 0.0) if self._last_xy is None else (x - self._last_xy[0], y - self._last_xy[1])
+        self._last_xy = (x, y)
+        heading_index = int(round(theta / 45.0)) % N_DIRECTIONS
+        # Percept bearings are relative to the true heading; the model thinks in eight
+        # directions, so openings are snapped, and angles re-expressed against the snapped one.
+        turns: dict[int, float] = {}
+        for turn, clear in zip(percept.openings_deg, _pad(percept.opening_clearance_m,
+                                                          len(percept.openings_deg))):
+            t = snap_turn(turn)
+            turns[t] = max(turns.get(t, 0.0), clear)
+        landmarks = {s.name: (s.bearing_deg, s.distance_m) for s in percept.landmarks}
+        food = percept.food
+        return RatState(x, y, theta, heading_index, moved, tuple(sorted(turns)), turns, landmarks,
+                        None if food is None else food.bearing_deg,
+                        None if food is None else food.distance_m)
+
+
+def _pad(values: tuple[float, ...], n: int) -> tuple[float, ...]:
+    """Clearances may be missing (an unknown clearance is taken as one full step)."""
+    if len(values) >= n:
+        return values[:n]
+    return tuple(values) + (math.inf,) * (n - len(values))

@@ -1,0 +1,156 @@
+"""Perceptual schemas: AffordancesPS, WallsPS, LandmarksPS and DynamicRL [paper 3.3, 3.6, 3.8, 3.10].
+
+An 80-cell linear schema codes turns from +180 (cell 4, turning left all the way round) through
+0 (cell 40) to -180 (cell 76), 9 cells per 45 degrees, so that the nine turns of an eight-arm
+maze fall on cells 4, 13, ..., 76 [reference 5, POS_GAUSS]. Positive turns are to the left.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from tamwg_mj.model.params import N_CELLS, N_DIRECTIONS, SchemaParams
+
+CELLS = np.arange(N_CELLS, dtype=float)
+TURN_CENTRES = {t: 4 + (180 - t) // 5 for t in range(-180, 181, 45)}   # turn deg -> cell
+
+
+def turn_to_cell(turn_deg: float) -> float:
+    """The (fractional) cell that codes a turn in degrees, +180 -> 4, 0 -> 40, -180 -> 76."""
+    return 4.0 + (180.0 - float(turn_deg)) / 5.0
+
+
+def cell_to_turn(cell: float) -> float:
+    """Inverse of turn_to_cell."""
+    return 180.0 - (float(cell) - 4.0) * 5.0
+
+
+# Gaussian tails below this are cut to 0, as the reference cuts its 2-D bump [reference 3]:
+# inactive cells then neither drive nor teach a feature detector layer (and cost nothing).
+TAIL_CUT = 0.01
+
+
+def gaussian(cells: np.ndarray, centre: float, sigma: float) -> np.ndarray:
+    g = np.exp(-((cells - centre) ** 2) / (2.0 * sigma * sigma))
+    g[g < TAIL_CUT] = 0.0
+    return g
+
+
+def bump(centre: float, sigma: float, height: float = 1.0) -> np.ndarray:
+    """A Gaussian of ``height`` at ``centre`` over the 80 cells (tails cut)."""
+    return height * gaussian(CELLS, centre, sigma)
+
+
+def turn_bumps(turns: list[float], heights: list[float], sigma: float) -> np.ndarray:
+    """Sum of Gaussians at each turn's cell; a 180 turn is coded at both ends (+180 and -180)."""
+    out = np.zeros(N_CELLS)
+    for turn, h in zip(turns, heights):
+        if abs(abs(turn) - 180.0) < 1e-6:
+            out += bump(TURN_CENTRES[180], sigma, h) + bump(TURN_CENTRES[-180], sigma, h)
+        else:
+            out += bump(turn_to_cell(turn), sigma, h)
+    return out
+
+
+def snap_turn(turn_deg: float) -> int:
+    """The nearest of the eight turns (multiples of 45), with 180 for the way back."""
+    t = int(round(turn_deg / 45.0)) * 45
+    t = ((t + 180) % 360) - 180
+    return 180 if t == -180 else t
+
+
+class AffordancesPS:
+    """Affordances perceptual schema: one bump per available turn [paper 2.1, Fig. 2]."""
+
+    def __init__(self, params: SchemaParams) -> None:
+        self.sigma = params.affordance_sigma
+
+    def __call__(self, turns: tuple[float, ...]) -> np.ndarray:
+        snapped = sorted({snap_turn(t) for t in turns})
+        return np.clip(turn_bumps(snapped, [1.0] * len(snapped), self.sigma), 0.0, 1.0)
+
+
+class WallsPS:
+    """Walls perceptual schema: the complement of the affordances schema [paper 3.6]."""
+
+    def __call__(self, aps: np.ndarray) -> np.ndarray:
+        return 1.0 - np.clip(aps, 0.0, 1.0)
+
+
+class LandmarksPS:
+    """One 160-cell schema per landmark: 80 cells of bearing, 80 of distance [paper 3.10].
+
+    Bearing +180..-180 maps onto cells 2..78 and distance 0..max onto cells 82..158, each coded
+    by a Gaussian [reference 3, LPS]; an unseen landmark gives all zeros.
+    """
+
+    def __init__(self, params: SchemaParams, names: tuple[str, ...]) -> None:
+        self.sigma = params.landmark_sigma
+        self.max_distance = params.landmark_max_distance
+        self.names = names
+        self._cells = np.arange(2 * N_CELLS, dtype=float)
+
+    def one(self, bearing_deg: float, distance_m: float) -> np.ndarray:
+        a = (180.0 - bearing_deg) / 360.0
+        d = min(max(distance_m / self.max_distance, 0.0), 1.0)
+        ca, cd = 2.0 + 76.0 * a, N_CELLS + 2.0 + 76.0 * d
+        return gaussian(self._cells, ca, self.sigma) + gaussian(self._cells, cd, self.sigma)
+
+    def __call__(self, sightings: dict[str, tuple[float, float]]) -> np.ndarray:
+        """``sightings``: name -> (bearing, distance); returns (n_landmarks, 160)."""
+        out = np.zeros((len(self.names), 2 * N_CELLS))
+        for k, name in enumerate(self.names):
+            if name in sightings:
+                out[k] = self.one(*sightings[name])
+        return out
+
+
+class DynamicRL:
+    """Dynamic remapping layer: a 2-D schema of the anchor's position [paper 3.8].
+
+    The grid spans the environment's bounding box; at each trial the anchor (the start) is set
+    from its absolute position, then shifted opposite to every movement of the rat.
+    """
+
+    def __init__(self, params: SchemaParams, bounds: tuple[float, float, float, float]) -> None:
+        self.n = params.drl_size
+        self.sigma = params.drl_sigma
+        xmin, xmax, ymin, ymax = bounds
+        margin = 5
+        self.scale = max(xmax - xmin, ymax - ymin) / (self.n - 2 * margin)  # m per cell
+        self.origin = (xmin, ymin)
+        self.margin = margin
+        self.anchor = np.zeros(2)           # (row, col), fractional
+        rows = np.arange(self.n, dtype=float)
+        self._rr, self._cc = np.meshgrid(rows, rows, indexing="ij")
+
+    def reset(self, start_xy: tuple[float, float]) -> None:
+        """Anchor at the rat's absolute start position (a new trial)."""
+        x, y = start_xy
+        self.anchor = np.array([self.margin + (y - self.origin[1]) / self.scale,
+                                self.margin + (x - self.origin[0]) / self.scale])
+
+    def move(self, dx: float, dy: float) -> None:
+        """The rat moved by (dx, dy) m: the anchor moves the opposite way, mirrored in the grid.
+
+        Coding the anchor's offset mirrored keeps the bump inside the grid for every place of the
+        maze; what matters is that each place gets its own bump.
+        """
+        self.anchor = self.anchor + np.array([dy, dx]) / self.scale
+
+    def __call__(self) -> np.ndarray:
+        r0, c0 = self.anchor
+        d2 = (self._rr - r0) ** 2 + (self._cc - c0) ** 2
+        out = np.exp(-d2 / (2.0 * self.sigma * self.sigma))
+        out[out < TAIL_CUT] = 0.0
+        return out.ravel()
+
+
+def relative_index(turn_deg: float) -> int:
+    """Number of 45-degree steps of a turn, counter-clockwise positive, in [-3, 4]."""
+    return int(round(snap_turn(turn_deg) / 45.0)) if snap_turn(turn_deg) != 180 else 4
+
+
+def absolute_direction(heading_index: int, turn_deg: float) -> int:
+    """The absolute direction index (0..7, 45 degrees each, 0 = east) after a turn."""
+    return (heading_index + relative_index(turn_deg)) % N_DIRECTIONS

@@ -1,0 +1,209 @@
+"""WorldGraphL: the topological map and its reinforcement learning [paper 2.2, 3.15].
+
+Nodes are created on demand from PlaceCellL patterns. Each node keeps up to eight patterns,
+one per direction the rat faced there. At each step the current pattern is compared with the
+stored patterns of the same direction (min-overlap similarity):
+- similar to one node: that node is activated and stores the most recent pattern;
+- strongly similar to several nodes (each above ``merge_similarity``): they stand for one
+  place and are merged into the oldest; otherwise the most similar node wins;
+- similar to none: if the affordance state changed, a new node is created; if it did not, the
+  rat is still at the current node, which stores the pattern for this direction.
+Moving from node a to node b creates the arc a -> b with the direction moved and the number of
+steps taken. Learning: a general actor-critic over the place cells, and a particular actor per
+node whose eligibility marks the direction the rat left the node in. The expectation of an arc
+is the node's weight plus the discounted best expectation ahead, over a sequence of nodes,
+divided by the arc's steps.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from tamwg_mj.model.fdl import similarity
+from tamwg_mj.model.params import N_DIRECTIONS, WGParams
+
+
+@dataclass
+class Arc:
+    target: int
+    steps: int
+    expectation: float = 0.0
+
+
+@dataclass
+class Node:
+    id: int
+    patterns: dict[int, np.ndarray] = field(default_factory=dict)   # direction -> pattern
+    weights: np.ndarray = field(default_factory=lambda: np.zeros(N_DIRECTIONS))
+    traces: np.ndarray = field(default_factory=lambda: np.zeros(N_DIRECTIONS))
+    arcs: dict[int, Arc] = field(default_factory=dict)                # direction -> arc
+    position_sum: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    visits: int = 0
+
+    @property
+    def position(self) -> tuple[float, float]:
+        """Mean (odometric) position at which the node was active, for drawing the map."""
+        if self.visits == 0:
+            return (0.0, 0.0)
+        p = self.position_sum / self.visits
+        return (float(p[0]), float(p[1]))
+
+
+class WorldGraphL:
+    """The world graph layer."""
+
+    def __init__(self, params: WGParams, n_place_cells: int) -> None:
+        self.p = params
+        self.nodes: dict[int, Node] = {}
+        self.next_id = 0
+        self.current: int | None = None
+        self.steps_since_node = 0
+        self.merges = 0
+        self.critic = np.zeros(n_place_cells)
+        self.actor = np.zeros((N_DIRECTIONS, n_place_cells))
+        self._prev_x: np.ndarray | None = None
+        self._prev_dir: int | None = None
+        self.last_delta = 0.0
+        self.last_similarities: list[tuple[float, int]] = []
+
+    # --- graph ------------------------------------------------------------------------------
+    def reset_trial(self) -> None:
+        self.current = None
+        self.steps_since_node = 0
+        self._prev_x = None
+        self._prev_dir = None
+        for node in self.nodes.values():
+            node.traces[:] = 0.0
+
+    def _new_node(self) -> Node:
+        node = Node(self.next_id)
+        self.nodes[node.id] = node
+        self.next_id += 1
+        return node
+
+    def _merge(self, keep: int, gone: int) -> None:
+        """Merge node ``gone`` into node ``keep`` (the two stand for one place)."""
+        a, b = self.nodes[keep], self.nodes.pop(gone)
+        for d, pat in b.patterns.items():
+            a.patterns.setdefault(d, pat)          # the older node's view wins
+        np.maximum(a.weights, b.weights, out=a.weights)
+        np.maximum(a.traces, b.traces, out=a.traces)
+        a.position_sum += b.position_sum
+        a.visits += b.visits
+        for d, arc in b.arcs.items():
+            if d in a.arcs:
+                a.arcs[d].expectation = max(a.arcs[d].expectation, arc.expectation)
+            else:
+                a.arcs[d] = arc
+        for node in self.nodes.values():
+            for arc in node.arcs.values():
+                if arc.target == gone:
+                    arc.target = keep
+        a.arcs = {d: arc for d, arc in a.arcs.items() if arc.target != keep}
+        if self.current == gone:
+            self.current = keep
+        self.merges += 1
+
+    def update(self, pcl: np.ndarray, direction: int, changed: bool,
+               position: tuple[float, float]) -> int:
+        """Recognise, create or merge the node for place pattern ``pcl`` seen facing
+        ``direction``; ``changed``: the affordance state changed since the last step."""
+        sims = []
+        for node in self.nodes.values():
+            pat = node.patterns.get(direction)
+            if pat is not None:
+                sims.append((similarity(pcl, pat), node.id))
+        self.last_similarities = sorted(sims, reverse=True)
+        active = [(s, nid) for s, nid in sims if s >= self.p.similarity]
+        strong = [nid for s, nid in sims if s >= self.p.merge_similarity]
+        if len(strong) > 1:
+            keep = min(strong)
+            for nid in strong:
+                if nid != keep and nid in self.nodes:
+                    self._merge(keep, nid)
+            active = [(1.0, keep)]
+        if active:
+            node = self.nodes[max(active)[1]]
+        elif changed or self.current is None:
+            node = self._new_node()
+        else:
+            node = self.nodes[self.current]
+        node.patterns[direction] = pcl.copy()
+        node.position_sum += np.asarray(position, dtype=float)
+        node.visits += 1
+        if self.current is not None and node.id != self.current and self._prev_dir is not None:
+            src = self.nodes[self.current]
+            arc = src.arcs.get(self._prev_dir)
+            steps = max(self.steps_since_node, 1)
+            if arc is None:
+                src.arcs[self._prev_dir] = Arc(node.id, steps)
+            else:
+                arc.target, arc.steps = node.id, steps
+        if node.id != self.current:
+            self.steps_since_node = 0
+        self.current = node.id
+        return node.id
+
+    @property
+    def n_nodes(self) -> int:
+        return len(self.nodes)
+
+    @property
+    def n_arcs(self) -> int:
+        return sum(len(n.arcs) for n in self.nodes.values())
+
+    # --- learning ---------------------------------------------------------------------------
+    def reinforce(self, reinforcement: float, pcl: np.ndarray) -> float:
+        """General critic/actor over place cells, then the particular node actors."""
+        p = self.p
+        x = pcl / max(float(pcl.sum()), 1e-12)
+        if self._prev_x is None:
+            self.last_delta = 0.0
+            return 0.0
+        future = 0.0 if reinforcement < 0 else p.gamma * float(self.critic @ x)
+        delta = reinforcement + future - float(self.critic @ self._prev_x)
+        self.critic += p.critic_rate * delta * self._prev_x
+        if self._prev_dir is not None:
+            self.actor[self._prev_dir] += p.actor_rate * delta * self._prev_x
+        for node in self.nodes.values():
+            node.weights += p.node_rate * delta * node.traces
+            np.clip(node.weights, -p.weight_limit, p.weight_limit, out=node.weights)
+            node.traces *= p.trace_decay
+        self.last_delta = float(delta)
+        return float(delta)
+
+    def mark(self, direction: int, pcl: np.ndarray) -> None:
+        """The rat leaves the current node in ``direction``: eligibility and memory of the move."""
+        if self.current is not None:
+            self.nodes[self.current].traces[direction] = 1.0
+        self._prev_x = pcl / max(float(pcl.sum()), 1e-12)
+        self._prev_dir = direction
+        self.steps_since_node += 1
+
+    def _lookahead(self, node_id: int, depth: int) -> float:
+        node = self.nodes[node_id]
+        best = float(node.weights.max())
+        if depth <= 0:
+            return best
+        for d, arc in node.arcs.items():
+            best = max(best, self._arc_expectation(node, d, arc, depth - 1))
+        return best
+
+    def _arc_expectation(self, node: Node, d: int, arc: Arc, depth: int) -> float:
+        ahead = self._lookahead(arc.target, depth) if arc.target in self.nodes else 0.0
+        return (float(node.weights[d]) + self.p.path_discount * max(ahead, 0.0)) / arc.steps
+
+    def expectations(self, pcl: np.ndarray) -> np.ndarray:
+        """Expected future reward of moving in each absolute direction from the current node."""
+        ex = np.zeros(N_DIRECTIONS)
+        if self.current is None:
+            return ex
+        node = self.nodes[self.current]
+        ex[:] = node.weights
+        for d, arc in node.arcs.items():
+            arc.expectation = self._arc_expectation(node, d, arc, self.p.path_depth - 1)
+            ex[d] = arc.expectation
+        x = pcl / max(float(pcl.sum()), 1e-12)
+        return ex + self.actor @ x

@@ -1,0 +1,1 @@
+"""The experiment runner: phases, trials and outputs; knows no MuJoCo or OpenCV."""

@@ -1,0 +1,74 @@
+"""summary.json: per-phase figures of a run, totals, the config and package versions."""
+
+from __future__ import annotations
+
+from importlib import metadata
+from typing import Any
+
+from tamwg_mj.config.run import RunConfig
+from tamwg_mj.runner.trial import TrialRecord, is_correct
+
+CRITERION_RUN = 5      # consecutive correct choices that make the criterion
+VERSIONED = ("tamwg-mj", "numpy", "mujoco", "dm-control", "opencv-python-headless", "rerun-sdk")
+
+
+def trials_to_criterion(correct: list[bool], run: int = CRITERION_RUN) -> int | None:
+    """The first (1-based) trial from which ``run`` consecutive choices are correct."""
+    streak = 0
+    for i, ok in enumerate(correct):
+        streak = streak + 1 if ok else 0
+        if streak == run:
+            return i - run + 2
+    return None
+
+
+def package_versions() -> dict[str, str | None]:
+    out: dict[str, str | None] = {}
+    for name in VERSIONED:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = None
+    return out
+
+
+def phase_summary(records: list[TrialRecord], wg_nodes_end: int | None) -> dict[str, Any]:
+    correct = [is_correct(r) for r in records]
+    scored = [c for c in correct if c is not None]
+    return {
+        "trials": len(records),
+        "correct_rate": (sum(scored) / len(scored)) if scored else None,
+        "trials_to_criterion": trials_to_criterion(scored) if scored else None,
+        "wg_nodes_end": wg_nodes_end,
+        "choices": [r.choice for r in records],
+        "outcomes": {o: sum(r.outcome == o for r in records) for o in ("food", "arm_end", "timeout")},
+        "sim_time_s": round(sum(r.sim_time_s for r in records), 6),
+    }
+
+
+def summarise(records: list[TrialRecord], cfg: RunConfig, phase_nodes: dict[str, int], *,
+              wall_time_s: float, config: dict[str, Any]) -> dict[str, Any]:
+    phases = {}
+    for phase in cfg.phase:
+        recs = [r for r in records if r.phase == phase.name]
+        phases[phase.name] = phase_summary(recs, phase_nodes.get(phase.name))
+    sim = sum(r.sim_time_s for r in records)
+    return {
+        "format_version": 1,
+        "seed": cfg.seed,
+        "world": cfg.world,
+        "phases": phases,
+        "totals": {
+            "trials": len(records),
+            "decisions": sum(r.decisions for r in records),
+            "rewarded": sum(r.rewarded for r in records),
+            "timeouts": sum(r.outcome == "timeout" for r in records),
+            "sim_time_s": round(sim, 6),
+            "wall_time_s": round(wall_time_s, 3),
+            "sim_per_wall": round(sim / wall_time_s, 3) if wall_time_s > 0 else None,
+            "wg_nodes": records[-1].wg_nodes if records else 0,
+            "merges": records[-1].merges if records else 0,
+        },
+        "config": config,
+        "versions": package_versions(),
+    }

@@ -1,0 +1,1 @@
+"""Worlds the rat lives in: kinematic (the NSL-like reference) and physics (MuJoCo)."""

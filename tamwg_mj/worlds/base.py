@@ -1,0 +1,45 @@
+"""What the runner needs from a world: the contract the kinematic and physics worlds share."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+from perception.percept import Percept
+from tamwg_mj.model.agent import Decision
+
+
+@dataclass(frozen=True)
+class Sensed:
+    """One decision's worth of sensing."""
+
+    percept: Percept
+    odometry: tuple[float, float, float]     # the rat's own pose estimate (x, y, heading deg)
+    true_pose: tuple[float, float, float]    # for logging and outcomes only, never the model
+    food_eaten: bool                         # the food was eaten at this step
+    sim_time_s: float
+
+
+@dataclass(frozen=True)
+class ActResult:
+    """How the body carried out a decision."""
+
+    status: str            # "done", "blocked" or "timeout"
+    distance_m: float      # path length driven
+    sim_time_s: float      # simulated time it took
+
+
+class TrialWorld(Protocol):
+    """A world the runner can put the rat in, sense and act through."""
+
+    def start_trial(self, *, food_arm: str | None, start_pose: tuple[float, float, float]) -> None:
+        """Put the rat at the start (as the experimenter does) and place the food."""
+
+    def sense(self) -> Sensed:
+        """Sense at the current pose; eats the food when it is within reach."""
+
+    def act(self, decision: Decision) -> ActResult:
+        """Carry out a decision: turn to its heading, then move its displacement."""
+
+    def close(self) -> None:
+        """Release resources."""
