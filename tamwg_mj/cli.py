@@ -24,6 +24,7 @@ from tamwg_mj.errors import UserError  # noqa: E402
 COMMANDS = [
     "tamwg_mj.commands.build_assets",
     "tamwg_mj.commands.drive",
+    "tamwg_mj.commands.run",
 ]
 
 

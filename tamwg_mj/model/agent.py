@@ -9,17 +9,21 @@ MotivationalS sums I; ActionSelectionS picks the winner. The order follows paper
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
 from perception.percept import Percept
+from tamwg_mj.config.loader import to_dict
 from tamwg_mj.config.maze import MazeConfig
+from tamwg_mj.errors import UserError
 from tamwg_mj.model.affordances_sl import AffordancesSL
 from tamwg_mj.model.drive import Drive
 from tamwg_mj.model.fdl import FeatureDetectorLayer, InputPCL
 from tamwg_mj.model.motivation import ActionSelectionS, MotivationalS, direction_to_heading
 from tamwg_mj.model.params import N_CELLS, ModelParams
 from tamwg_mj.model.rat import Rat
+from tamwg_mj.model.state_io import read_saved, restore_agent, save_agent
 from tamwg_mj.model.schemas import AffordancesPS, DynamicRL, LandmarksPS, WallsPS
 from tamwg_mj.model.world_graph import WorldGraphL
 
@@ -86,6 +90,19 @@ class TamWgAgent:
     def layers(self) -> list[FeatureDetectorLayer]:
         return [self.AffordancesFDL, self.WallsFDL, self.PathIntFDL, *self.LandmarksFDL,
                 self.LandmarksL, self.PlaceCellL]
+
+    def save(self, folder: str | Path) -> None:
+        """Save the learned state as ``folder/model.npz`` + ``folder/model.json``."""
+        save_agent(self, folder)
+
+    def load(self, folder: str | Path) -> None:
+        """Load a state saved by ``save``; it must come from the same parameters and maze."""
+        arrays, meta = read_saved(folder)
+        if meta.get("params") != to_dict(self.params) or \
+                tuple(meta.get("landmarks", ())) != self.landmark_names:
+            raise UserError(f"saved model in '{folder}' was made with other model parameters "
+                            "or another maze; load it with the config it was saved with")
+        restore_agent(self, arrays, meta)
 
     def reset_trial(self, start_xy: tuple[float, float] | None = None) -> None:
         """A new trial: the experimenter puts the rat back at the start."""

@@ -1,0 +1,102 @@
+"""``tamwg run``: the paper's T-maze experiment (habituation, training, testing)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from tamwg_mj.config.run import RunConfig, load_run_config
+from tamwg_mj.errors import UserError
+from tamwg_mj.runner.progress import Progress
+
+
+def add_run_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--config", type=Path, help="run config TOML (default: built-in defaults, "
+                   "the same as configs/default.toml)")
+    p.add_argument("--seed", type=int, help="random seed (overrides the config)")
+    p.add_argument("--world", choices=("physics", "kinematic"),
+                   help="physics: the MuJoCo robot (default); kinematic: the NSL-like reference")
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("run", help="run the paper's T-maze experiment",
+                       description="Run the TAM-WG T-maze experiment: habituation, training "
+                       "with food left, testing with food right. Writes trials.jsonl and "
+                       "summary.json into --out.")
+    add_run_arguments(p)
+    p.add_argument("--out", type=Path, default=Path("runs/latest"), help="run folder")
+    p.add_argument("--force", action="store_true", help="overwrite an existing run folder")
+    p.add_argument("--record", type=Path, help="write a rerun recording (.rrd) of the run")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=main)
+
+
+def config_from_args(args: argparse.Namespace) -> RunConfig:
+    return load_run_config(args.config, {"seed": args.seed, "world": args.world})
+
+
+def prepare_out_dir(out: Path, force: bool) -> None:
+    """Refuse to overwrite a run folder without --force; check it is writable."""
+    if out.exists() and not out.is_dir():
+        raise UserError(f"output '{out}' exists and is not a folder: give another --out")
+    if out.is_dir() and any(out.iterdir()) and not force:
+        raise UserError(f"run folder '{out}' already holds a run: pass --force to overwrite "
+                        "it, or give another --out")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / ".write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as exc:
+        raise UserError(f"cannot write to run folder '{out}' ({exc.strerror}): "
+                        "give a writable --out") from None
+
+
+def main(args: argparse.Namespace) -> int:
+    from tamwg_mj.runner.experiment import run_experiment
+
+    cfg = config_from_args(args)
+    prepare_out_dir(args.out, args.force)
+    progress = None if args.quiet else Progress(cfg, sys.stderr)
+    recorder = None
+    if args.record is not None:
+        from tamwg_mj.recording.recorder import Recorder
+        recorder = Recorder(cfg, args.record)
+    try:
+        summary = run_experiment(
+            cfg, args.out,
+            on_trial=_chain(progress and progress.trial, recorder and recorder.trial),
+            on_step=recorder.step if recorder else None,
+            on_phase=_chain(progress and progress.phase, recorder and recorder.phase))
+    finally:
+        if progress:
+            progress.close()
+        if recorder:
+            recorder.close()
+    print(json.dumps(_headline(summary), indent=2))
+    return 0
+
+
+def _chain(*hooks):
+    hooks = [h for h in hooks if h]
+    if not hooks:
+        return None
+
+    def call(arg):
+        for h in hooks:
+            h(arg)
+    return call
+
+
+def _headline(summary: dict) -> dict:
+    """The figures a user looks at first."""
+    out = {"world": summary["world"], "seed": summary["seed"]}
+    for name, ph in summary["phases"].items():
+        out[name] = {k: ph[k] for k in ("trials", "correct_rate", "trials_to_criterion",
+                                        "wg_nodes_end")}
+    t = summary["totals"]
+    out["totals"] = {k: t[k] for k in ("trials", "decisions", "timeouts", "sim_time_s",
+                                       "wall_time_s", "sim_per_wall")}
+    return out

@@ -1,0 +1,152 @@
+"""Saving and loading the agent's learned state: ``.npz`` (no pickle) plus JSON.
+
+``save_agent(agent, folder)`` writes ``folder/model.npz`` (every array: FDL weights, affordance
+states, world graph, critics and actors) and ``folder/model.json`` (format version, parameters,
+counters, the random generator's state), each atomically (a temporary file, then a rename).
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from tamwg_mj.config.loader import to_dict
+from tamwg_mj.errors import UserError
+from tamwg_mj.model.params import N_DIRECTIONS
+from tamwg_mj.model.world_graph import Arc, Node
+
+FORMAT_VERSION = 1
+
+
+def atomic_write_bytes(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` so that a reader sees the old file or the new, never half."""
+    tmp = path.with_name(f".{path.name}.tmp")
+    with open(tmp, "wb") as fh:
+        fh.write(data)
+        fh.flush()
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
+
+
+def _graph_arrays(agent: Any) -> dict[str, np.ndarray]:
+    wg = agent.WorldGraphL
+    ids = sorted(wg.nodes)
+    size = wg.critic.size
+    pats = np.zeros((len(ids), N_DIRECTIONS, size))
+    mask = np.zeros((len(ids), N_DIRECTIONS), dtype=bool)
+    arcs = []
+    for k, nid in enumerate(ids):
+        node = wg.nodes[nid]
+        for d, p in node.patterns.items():
+            pats[k, d], mask[k, d] = p, True
+        for d, arc in node.arcs.items():
+            arcs.append((nid, d, arc.target, arc.steps, arc.expectation))
+    return {
+        "wg.ids": np.array(ids, dtype=np.int64),
+        "wg.patterns": pats, "wg.mask": mask,
+        "wg.weights": np.array([wg.nodes[i].weights for i in ids]).reshape(len(ids), N_DIRECTIONS),
+        "wg.traces": np.array([wg.nodes[i].traces for i in ids]).reshape(len(ids), N_DIRECTIONS),
+        "wg.position_sum": np.array([wg.nodes[i].position_sum for i in ids]).reshape(len(ids), 2),
+        "wg.visits": np.array([wg.nodes[i].visits for i in ids], dtype=np.int64),
+        "wg.arcs": np.array(arcs, dtype=float).reshape(len(arcs), 5),
+        "wg.critic": wg.critic, "wg.actor": wg.actor,
+        "wg.prev_x": wg._prev_x if wg._prev_x is not None else np.zeros(0),
+    }
+
+
+def agent_arrays(agent: Any) -> dict[str, np.ndarray]:
+    arrays: dict[str, np.ndarray] = {}
+    for layer in agent.layers:
+        arrays.update(layer.state())
+    arrays.update(agent.AffordancesSL.state())
+    arrays.update(_graph_arrays(agent))
+    arrays["drl.anchor"] = agent.DynamicRL.anchor
+    return arrays
+
+
+def agent_meta(agent: Any) -> dict[str, Any]:
+    wg, asl = agent.WorldGraphL, agent.AffordancesSL
+    return {
+        "format_version": FORMAT_VERSION,
+        "kind": "tamwg-mj agent",
+        "params": to_dict(agent.params),
+        "landmarks": list(agent.landmark_names),
+        "drive": agent.Drive.hunger,
+        "trial_step": agent.trial_step,
+        "rat_last_xy": agent.Rat._last_xy,
+        "asl": {"current": asl.current, "previous": asl.previous},
+        "wg": {"next_id": wg.next_id, "current": wg.current, "merges": wg.merges,
+               "steps_since_node": wg.steps_since_node, "prev_dir": wg._prev_dir},
+        "rng": agent.rng.bit_generator.state,
+    }
+
+
+def save_agent(agent: Any, folder: str | Path) -> None:
+    """Write ``model.npz`` and ``model.json`` into ``folder``."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    buf = io.BytesIO()
+    np.savez(buf, **agent_arrays(agent))
+    atomic_write_bytes(folder / "model.npz", buf.getvalue())
+    atomic_write_bytes(folder / "model.json",
+                       (json.dumps(agent_meta(agent), indent=1, sort_keys=True) + "\n").encode())
+
+
+def read_saved(folder: str | Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """Read a saved state; a missing file or another format version is a UserError."""
+    folder = Path(folder)
+    try:
+        meta = json.loads((folder / "model.json").read_text())
+        with np.load(folder / "model.npz", allow_pickle=False) as data:
+            arrays = {k: data[k] for k in data.files}
+    except FileNotFoundError as exc:
+        raise UserError(f"saved model '{exc.filename}' not found: give the folder that "
+                        "holds model.npz and model.json") from None
+    except (ValueError, json.JSONDecodeError) as exc:
+        raise UserError(f"saved model in '{folder}' is unreadable ({exc}); it may be truncated"
+                        ) from None
+    version = meta.get("format_version")
+    if version != FORMAT_VERSION:
+        raise UserError(f"saved model in '{folder}' has format version {version}; this tamwg-mj "
+                        f"reads version {FORMAT_VERSION}: rerun the experiment to make a new one")
+    return arrays, meta
+
+
+def restore_agent(agent: Any, arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> None:
+    """Put a saved state into ``agent`` (built with the same parameters)."""
+    for layer in agent.layers:
+        layer.load_state(arrays)
+    agent.AffordancesSL.load_state(arrays)
+    asl = agent.AffordancesSL
+    asl.current, asl.previous = meta["asl"]["current"], meta["asl"]["previous"]
+    wg = agent.WorldGraphL
+    wg.nodes = {}
+    for k, nid in enumerate(arrays["wg.ids"].tolist()):
+        node = Node(int(nid))
+        for d in range(N_DIRECTIONS):
+            if arrays["wg.mask"][k, d]:
+                node.patterns[d] = np.array(arrays["wg.patterns"][k, d])
+        node.weights = np.array(arrays["wg.weights"][k], dtype=float)
+        node.traces = np.array(arrays["wg.traces"][k], dtype=float)
+        node.position_sum = np.array(arrays["wg.position_sum"][k], dtype=float)
+        node.visits = int(arrays["wg.visits"][k])
+        wg.nodes[node.id] = node
+    for src, d, target, steps, expectation in arrays["wg.arcs"].tolist():
+        wg.nodes[int(src)].arcs[int(d)] = Arc(int(target), int(steps), float(expectation))
+    wg.critic = np.array(arrays["wg.critic"], dtype=float)
+    wg.actor = np.array(arrays["wg.actor"], dtype=float)
+    wg._prev_x = np.array(arrays["wg.prev_x"]) if arrays["wg.prev_x"].size else None
+    g = meta["wg"]
+    wg.next_id, wg.current, wg.merges = g["next_id"], g["current"], g["merges"]
+    wg.steps_since_node, wg._prev_dir = g["steps_since_node"], g["prev_dir"]
+    agent.DynamicRL.anchor = np.array(arrays["drl.anchor"], dtype=float)
+    agent.Drive.hunger = float(meta["drive"])
+    agent.trial_step = int(meta["trial_step"])
+    last = meta["rat_last_xy"]
+    agent.Rat._last_xy = None if last is None else (float(last[0]), float(last[1]))
+    agent.rng.bit_generator.state = meta["rng"]

@@ -1,0 +1,87 @@
+"""The agent as a whole: determinism, save/load, and the paper's T-maze in the kinematic world."""
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+from tamwg_mj.config.maze import MazeConfig
+from tamwg_mj.config.run import PhaseConfig, TrialConfig, load_run_config
+from tamwg_mj.errors import UserError
+from tamwg_mj.model.agent import TamWgAgent
+from tamwg_mj.model.params import ModelParams, WGParams
+from tamwg_mj.runner.experiment import run_experiment
+from tamwg_mj.runner.trial import run_trial
+from tamwg_mj.worlds.kinematic import KinematicWorld
+
+MAZE = MazeConfig()
+
+
+def _trials(agent, food, n, world=None):
+    world = world or KinematicWorld(MAZE, TrialConfig())
+    phase = PhaseConfig("p", n, food)
+    return [dataclasses.replace(run_trial(world, agent, MAZE, phase, TrialConfig(),
+                                          phase_trial=k + 1, trial=k + 1), wall_time_s=0.0)
+            for k in range(n)]
+
+
+def test_same_seed_same_behaviour_other_seed_other_weights():
+    a, b, c = (TamWgAgent(ModelParams(), MAZE, s) for s in (1, 1, 2))
+    assert _trials(a, "left", 4) == _trials(b, "left", 4)
+    assert np.array_equal(a.PlaceCellL.wt, b.PlaceCellL.wt)
+    assert not np.array_equal(a.PlaceCellL.wt, c.PlaceCellL.wt)
+
+
+def test_decision_carries_every_module_activity():
+    agent = TamWgAgent(ModelParams(), MAZE, 0)
+    world = KinematicWorld(MAZE, TrialConfig())
+    world.start_trial(food_arm="left", start_pose=MAZE.start)
+    agent.reset_trial()
+    d = agent.step(world.sense().percept, MAZE.start)
+    for key in ("aPS", "wPS", "lPS", "piPS", "aFDL", "wFDL", "piFDL", "lFDL", "lL", "iPCL", "pcl",
+                "AF", "ST", "RE_TAM", "RE_WG", "I", "wg_node", "drive"):
+        assert key in d.diagnostics
+    assert d.diagnostics["iPCL"].shape == (1200,)
+    assert d.diagnostics["lPS"].shape == (3, 160)
+    assert (d.turn_deg, d.heading_deg, d.displacement_m) == (0.0, 90.0, 0.5)
+
+
+def test_save_load_round_trip_continues_identically(tmp_path):
+    a = TamWgAgent(ModelParams(), MAZE, 5)
+    _trials(a, "none", 2)
+    a.save(tmp_path / "m")
+    b = TamWgAgent(ModelParams(), MAZE, 77)
+    b.load(tmp_path / "m")
+    assert _trials(a, "left", 3) == _trials(b, "left", 3)
+    meta = json.loads((tmp_path / "m" / "model.json").read_text())
+    assert meta["format_version"] == 1
+    with np.load(tmp_path / "m" / "model.npz", allow_pickle=False) as data:
+        assert "PlaceCellL.weights" in data.files
+
+
+def test_load_refuses_other_params_and_other_version(tmp_path):
+    a = TamWgAgent(ModelParams(), MAZE, 5)
+    a.save(tmp_path / "m")
+    other = TamWgAgent(ModelParams(wg=WGParams(similarity=0.5)), MAZE, 5)
+    with pytest.raises(UserError, match="other model parameters"):
+        other.load(tmp_path / "m")
+    meta = json.loads((tmp_path / "m" / "model.json").read_text())
+    meta["format_version"] = 99
+    (tmp_path / "m" / "model.json").write_text(json.dumps(meta))
+    with pytest.raises(UserError, match="format version 99"):
+        a.load(tmp_path / "m")
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_kinematic_t_maze_reproduces_the_paper(tmp_path, seed):
+    cfg = load_run_config(None, {"seed": seed, "world": "kinematic"})
+    summary = run_experiment(cfg, tmp_path)
+    ph = summary["phases"]
+    assert set(ph["habituation"]["choices"]) == {"left", "right"}
+    assert ph["habituation"]["wg_nodes_end"] == 7
+    assert ph["training"]["choices"][-5:].count("left") >= 4
+    assert ph["testing"]["choices"][:3].count("left") >= 2
+    assert ph["testing"]["choices"][20:30].count("right") >= 8
+    lines = (tmp_path / "trials.jsonl").read_text().splitlines()
+    assert len(lines) == summary["totals"]["trials"]

@@ -1,0 +1,125 @@
+"""AffordancesSL and WorldGraphL: states, nodes, arcs, merges and the actor-critic signs."""
+
+import numpy as np
+import pytest
+
+from tamwg_mj.model.affordances_sl import AffordancesSL
+from tamwg_mj.model.params import TAMParams, WGParams
+from tamwg_mj.model.world_graph import WorldGraphL
+
+
+def _pat(idx, n=400):
+    x = np.zeros(n)
+    x[list(idx)] = 1.0
+    return x
+
+
+A, B, C = _pat(range(0, 100)), _pat(range(150, 250)), _pat(range(300, 400))
+
+
+def test_affordances_sl_recognises_repeated_state_and_creates_new():
+    asl = AffordancesSL(TAMParams(), 400)
+    s0, ch0 = asl.recognise(A)
+    s1, ch1 = asl.recognise(A)
+    s2, ch2 = asl.recognise(B)
+    assert (s0, s1, s2) == (0, 0, 1)
+    assert ch0 and not ch1 and ch2
+    assert asl.n_states == 2
+    near = A.copy()
+    near[:5] = 0.0                               # 95% overlap: the same state
+    assert asl.recognise(near)[0] == 0
+
+
+@pytest.mark.parametrize("r,sign", [(1.0, 1), (-0.05, -1)])
+def test_tam_actor_critic_signs(r, sign):
+    asl = AffordancesSL(TAMParams(), 400)
+    asl.recognise(A)
+    asl.mark(4)                                  # move west from state A
+    asl.recognise(B)
+    delta = asl.reinforce(r)
+    assert np.sign(delta) == sign
+    assert np.sign(asl.actors[0, 4]) == sign     # the taken direction learned
+    assert np.count_nonzero(asl.actors[0]) == 1  # nothing else did
+    assert np.sign(asl.value[0]) == sign
+
+
+def test_tam_failure_is_terminal_even_when_next_state_is_valued():
+    asl = AffordancesSL(TAMParams(), 400)
+    asl.recognise(A)
+    asl.recognise(B)
+    asl.value[1] = 5.0                           # the next state looks very good ...
+    asl.previous, asl.current = 0, 1
+    asl.mark(2)
+    assert asl.reinforce(-0.05) < 0              # ... but no food perceived: negative
+
+
+def test_world_graph_creates_only_on_affordance_change():
+    wg = WorldGraphL(WGParams(), 400)
+    assert wg.update(A, 2, True, (0, 0)) == 0
+    wg.mark(2, A)
+    near = A.copy()
+    near[:40] = 0.0
+    near[100:140] = 1.0                          # a new place pattern, same affordances
+    assert wg.update(near, 2, False, (0, 1)) == 0    # no change -> still node 0
+    wg.mark(2, near)
+    assert wg.update(B, 2, True, (0, 2)) == 1        # change and new -> node 1
+    assert wg.n_nodes == 2
+    assert wg.nodes[0].arcs[2].target == 1 and wg.nodes[0].arcs[2].steps == 2
+
+
+def test_world_graph_recognises_a_stored_place():
+    wg = WorldGraphL(WGParams(), 400)
+    wg.update(A, 2, True, (0, 0))
+    wg.mark(2, A)
+    wg.update(B, 2, True, (0, 1))
+    wg.reset_trial()
+    assert wg.update(A, 2, True, (0, 0)) == 0        # back at the start: recognised
+    assert wg.n_nodes == 2
+
+
+def test_world_graph_keeps_one_pattern_per_direction():
+    wg = WorldGraphL(WGParams(), 400)
+    wg.update(A, 2, True, (0, 0))
+    wg.update(C, 4, False, (0, 0))                   # turned in place: same node, new view
+    assert wg.n_nodes == 1 and set(wg.nodes[0].patterns) == {2, 4}
+
+
+def test_world_graph_merges_two_active_nodes():
+    wg = WorldGraphL(WGParams(), 400)
+    wg.update(A, 2, True, (0, 0))
+    wg.mark(2, A)
+    wg.update(B, 2, True, (0, 1))                    # node 1
+    wg.mark(0, B)
+    wg.update(C, 0, True, (1, 1))                    # node 2, reached going east
+    wg.nodes[2].patterns[2] = A.copy()               # node 2 also holds node 0's view north
+    wg.reset_trial()
+    node = wg.update(A, 2, True, (0, 0))             # both 0 and 2 active: one place
+    assert node == 0 and wg.merges == 1 and 2 not in wg.nodes
+    assert wg.nodes[1].arcs[0].target == 0           # arcs into the gone node redirected
+    assert set(wg.nodes[0].patterns) == {0, 2}         # the merged node keeps both views
+
+
+@pytest.mark.parametrize("r,sign", [(1.0, 1), (-0.05, -1)])
+def test_world_graph_actor_critic_signs(r, sign):
+    wg = WorldGraphL(WGParams(), 400)
+    wg.update(A, 2, True, (0, 0))
+    wg.mark(4, A)                                    # leave node 0 going west
+    delta = wg.reinforce(r, B)
+    assert np.sign(delta) == sign
+    assert np.sign(wg.nodes[0].weights[4]) == sign   # particular actor of node 0, west
+    assert np.sign(wg.critic @ (A / A.sum())) == sign  # general critic
+    assert np.sign(wg.actor[4] @ (A / A.sum())) == sign  # general actor, west
+
+
+def test_expectation_over_sequence_divided_by_steps():
+    wg = WorldGraphL(WGParams(path_discount=0.5), 400)
+    wg.update(A, 2, True, (0, 0))
+    wg.mark(2, A)
+    wg.mark(2, A)                                    # two steps to the next node
+    wg.update(B, 2, True, (0, 1))
+    wg.nodes[0].weights[2] = 0.2
+    wg.nodes[1].weights[4] = 1.0
+    wg.reset_trial()
+    wg.update(A, 2, True, (0, 0))
+    ex = wg.expectations(A)
+    assert ex[2] == pytest.approx((0.2 + 0.5 * 1.0) / 2)
