@@ -38,7 +38,9 @@ class FeatureDetectorLayer:
         # touches the winners' rows only, and halving the memory traffic halves its cost.
         self.wt = np.ascontiguousarray(weights.T, dtype=np.float32)
         self.colsum = self.wt.sum(axis=1, dtype=np.float64)
-        self._rank_code = (self.winners - np.arange(self.winners)) / self.winners
+        rank_code = (self.winners - np.arange(self.winners)) / self.winners
+        self._rank_codes = np.tile(rank_code, self.hoods)
+        self._hood_offsets = (np.arange(self.hoods) * (self.n_out // self.hoods))[:, None]
         self.output = np.zeros(self.n_out)
 
     def normalized_weights(self) -> np.ndarray:
@@ -55,16 +57,23 @@ class FeatureDetectorLayer:
         size = self.n_out // self.hoods
         # Stable sort on -act: equal activations keep index order (the first max wins).
         order = np.argsort(-act.reshape(self.hoods, size), axis=1, kind="stable")[:, : self.winners]
-        winners = (order + (np.arange(self.hoods) * size)[:, None]).ravel()
+        winners = (order + self._hood_offsets).ravel()
         y = np.zeros(self.n_out)
-        y[winners] = np.tile(self._rank_code, self.hoods)
+        y[winners] = self._rank_codes
         if learn and self.rate > 0 and active.size:
-            idx = np.ix_(winners, active)
-            block = self.wt[idx]
-            grown = block * (1.0 + np.float32(self.rate) * np.outer(y[winners], x[active])
-                             ).astype(np.float32)
+            gain = (np.float32(self.rate) * self._rank_codes.astype(np.float32))[:, None]
+            if active.size * 6 < self.n_in:
+                idx = np.ix_(winners, active)
+                block = self.wt[idx]
+                grown = block * (1.0 + gain * x[active][None, :])
+                self.wt[idx] = grown
+            else:
+                # Many active inputs: whole rows are cheaper to gather than a scattered block
+                # (the factor is exactly 1 where an input is 0).
+                block = self.wt[winners]
+                grown = block * (1.0 + gain * x[None, :])
+                self.wt[winners] = grown
             self.colsum[winners] += (grown - block).sum(axis=1, dtype=np.float64)
-            self.wt[idx] = grown
         self.output = y
         return y
 

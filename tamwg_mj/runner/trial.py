@@ -41,8 +41,8 @@ def at_arm_end(maze: MazeConfig, x: float, y: float) -> bool:
     return region in ("left_arm", "right_arm") and abs(x) >= maze.arm_end_x - maze.corridor_width
 
 
-# A hook the recorder uses: called after every model step with (sensed, decision).
-StepHook = Callable[[Sensed, Decision], None]
+# A hook the recorder uses: called after every model step with (sensed, decision, agent).
+StepHook = Callable[[Sensed, Decision, TamWgAgent], None]
 
 
 def run_trial(world: TrialWorld, agent: TamWgAgent, maze: MazeConfig, phase: PhaseConfig,
@@ -63,7 +63,7 @@ def run_trial(world: TrialWorld, agent: TamWgAgent, maze: MazeConfig, phase: Pha
         decision = agent.step(sensed.percept, sensed.odometry, FoodSignal(eaten=sensed.food_eaten))
         decisions += 1
         if on_step is not None:
-            on_step(sensed, decision)
+            on_step(sensed, decision, agent)
         x, y, _ = sensed.true_pose
         region = maze.region(x, y)
         if choice == "none" and region in ("left_arm", "right_arm"):

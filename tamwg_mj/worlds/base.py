@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Protocol
 
+import numpy as np
+
 from perception.percept import Percept
 from tamwg_mj.model.agent import Decision
 
@@ -18,6 +20,9 @@ class Sensed:
     true_pose: tuple[float, float, float]    # for logging and outcomes only, never the model
     food_eaten: bool                         # the food was eaten at this step
     sim_time_s: float
+    # Camera images (name -> HxWx3 uint8 RGB) when the world rendered them, else None.
+    images: dict[str, np.ndarray] | None = None
+    food_xy: tuple[float, float] | None = None  # where the food is (logging only)
 
 
 @dataclass(frozen=True)

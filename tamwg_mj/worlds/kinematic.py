@@ -44,7 +44,7 @@ class KinematicWorld:
                 self.trial.reach_radius:
             self.food, eaten = None, True
         percept = ideal_percept(self.maze, self.pose, self.food, self.segments)
-        return Sensed(percept, self.pose, self.pose, eaten, self.sim_time)
+        return Sensed(percept, self.pose, self.pose, eaten, self.sim_time, food_xy=self.food)
 
     def act(self, decision: Decision) -> ActResult:
         x, y, heading = self.pose
