@@ -1,0 +1,56 @@
+"""``tamwg build-assets``: regenerate the committed MJCF asset from the (default) configs."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from tamwg_mj.commands._configs import load_world_configs
+from tamwg_mj.errors import UserError
+
+
+def default_out() -> Path:
+    """The installed asset (the repo's assets/mjcf/tmaze.xml in an editable install)."""
+    from tamwg_mj.sim.assets import DEFAULT_MJCF, mjcf_dir
+    return Path(str(mjcf_dir())) / DEFAULT_MJCF
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser("build-assets", help="regenerate assets/mjcf/tmaze.xml",
+                              description="Write the T-maze + robot MJCF generated from the "
+                              "configs (defaults: the committed asset).")
+    p.add_argument("--config", help="TOML file with [maze] / [robot] tables")
+    p.add_argument("--out", type=Path, default=None,
+                   help="output file (default: the package's assets/mjcf/tmaze.xml)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    import os
+    import sys
+
+    if "mujoco" not in sys.modules:
+        os.environ["MUJOCO_GL"] = "disable"  # compiling needs no GL libraries
+    from tamwg_mj.sim._mujoco import mujoco
+    from tamwg_mj.sim.mjcf_builder import build_xml
+
+    from tamwg_mj.config.maze import MazeConfig
+    from tamwg_mj.config.robot import RobotConfig
+
+    maze, robot, _ = load_world_configs(args.config)
+    if args.out is None and (maze != MazeConfig() or robot != RobotConfig()):
+        raise UserError("the committed asset is built from the default configs; give --out "
+                        "to write the MJCF of a custom --config elsewhere")
+    xml = build_xml(maze, robot)
+    try:
+        mujoco.MjModel.from_xml_string(xml)
+    except ValueError as exc:  # a generator bug, not a user error: keep the message short
+        raise UserError(f"generated MJCF does not compile: {str(exc).splitlines()[0]}") from None
+    out = args.out or default_out()
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(xml, encoding="utf-8")
+    except OSError as exc:
+        raise UserError(f"cannot write '{out}': {exc.strerror}; pass a writable --out") from None
+    print(f"wrote {out} ({len(xml)} bytes)")
+    return 0

@@ -1,0 +1,158 @@
+"""``tamwg drive``: drive the robot in physics from the start to the food of one arm.
+
+A scripted route (no model): north to the junction in steps of at most ``STEP_M``, turn to
+the arm, along the arm to the food, each leg carried out by the MotionExecutor. Writes
+``DIR/drive.json`` and the three camera views (left | front | right) at the start, the
+junction and the arm end.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+from pathlib import Path
+
+from tamwg_mj.commands._configs import load_world_configs
+from tamwg_mj.config.maze import MazeConfig
+from tamwg_mj.errors import UserError
+
+STEP_M = 0.5          # longest single move, as the model's decisions are short hops
+REACH_TOL_M = 0.15    # "reached": final position within this of the food
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser("drive", help="drive a scripted route to one arm in physics",
+                              description="Drive from the start to the food at the end of "
+                              "the chosen arm; write drive.json and camera views.")
+    p.add_argument("--route", choices=("left", "right"), required=True)
+    p.add_argument("--out", type=Path, required=True, help="output folder")
+    p.add_argument("--config", help="TOML file with [maze] / [robot] / [controller] tables")
+    p.add_argument("--seed", type=int, default=0, help="seed of the sensor noise")
+    p.add_argument("--no-images", action="store_true",
+                   help="do not render (no GL needed); drive.json only")
+    p.set_defaults(func=run)
+
+
+def legs(maze: MazeConfig, route: str) -> list[tuple[str, float, float]]:
+    """The scripted (place reached, heading deg, displacement m) commands of a route."""
+    x0, y0, _ = maze.start
+    fx, fy = maze.food_position(route)
+
+    def split(total: float, heading: float, tag: str) -> list[tuple[str, float, float]]:
+        n = max(1, math.ceil(abs(total) / STEP_M - 1e-9))
+        return [(tag if i == n - 1 else "", heading, total / n) for i in range(n)]
+
+    out = split(maze.junction_y - y0, 90.0, "junction")
+    out += split(abs(fx - x0), 180.0 if fx < x0 else 0.0, "arm_end")
+    return out
+
+
+class _Recorder:
+    """World wrapper for the executor: keeps the true path length and the physics time."""
+
+    def __init__(self, world) -> None:
+        self.world = world
+        self.path_length = 0.0
+        self.physics_wall_s = 0.0
+        self._last = world.true_pose
+
+    def step(self, left: float, right: float, n_substeps: int | None = None) -> None:
+        t = time.perf_counter()
+        self.world.step(left, right, n_substeps)
+        self.physics_wall_s += time.perf_counter() - t
+        x, y, _ = pose = self.world.true_pose
+        self.path_length += math.hypot(x - self._last[0], y - self._last[1])
+        self._last = pose
+
+    def observe(self, render: bool = False):
+        return self.world.observe(render)
+
+
+def _save_views(world, out: Path, tag: str, render_ms: list[float]) -> None:
+    import cv2
+    import numpy as np
+
+    t = time.perf_counter()
+    images = world.render()
+    render_ms.append((time.perf_counter() - t) * 1000)
+    strip = np.concatenate([images[n] for n in ("cam_left", "cam_front", "cam_right")], axis=1)
+    if not cv2.imwrite(str(out / f"views_{tag}.png"), cv2.cvtColor(strip, cv2.COLOR_RGB2BGR)):
+        raise UserError(f"cannot write images to '{out}': check the folder is writable")
+
+
+def drive(maze, robot, controller, *, route: str, out: Path, seed: int = 0,
+          images: bool = True) -> dict:
+    """Drive the route; return (and write) the drive.json record."""
+    from controllers.executor import MotionExecutor
+    from tamwg_mj.sim.world import World
+
+    wall0 = time.perf_counter()
+    out.mkdir(parents=True, exist_ok=True)
+    render_ms: list[float] = []
+    with World(maze, robot) as world:
+        world.reset(seed=seed)
+        world.set_food(route)
+        rec = _Recorder(world)
+        executor = MotionExecutor(rec, controller, wheel_base_m=robot.wheel_base)
+        if images:
+            _save_views(world, out, "start", render_ms)
+        results = []
+        for tag, heading, dist in legs(maze, route):
+            results.append(executor.execute(heading, dist))
+            if tag and images:
+                _save_views(world, out, tag, render_ms)
+        if images:
+            import cv2
+            cv2.imwrite(str(out / "overview.png"),
+                        cv2.cvtColor(world.render_overview(), cv2.COLOR_RGB2BGR))
+        obs = world.observe()
+    goal = maze.food_position(route)
+    x, y, th = obs.true_pose
+    ox, oy, _ = obs.odom_pose
+    sim_s = obs.sim_time_s
+    record = {
+        "route": route,
+        "seed": seed,
+        "reached": math.hypot(x - goal[0], y - goal[1]) <= REACH_TOL_M,
+        "final_pose": [round(x, 4), round(y, 4), round(th, 2)],
+        "odom_final_pose": [round(v, 4) for v in obs.odom_pose],
+        "goal": list(goal),
+        "distance_to_goal_m": round(math.hypot(x - goal[0], y - goal[1]), 4),
+        "path_length_m": round(rec.path_length, 4),
+        "odom_error_m": round(math.hypot(ox - x, oy - y), 4),
+        "sim_time_s": round(sim_s, 3),
+        "wall_time_s": round(time.perf_counter() - wall0, 3),
+        "physics_wall_s": round(rec.physics_wall_s, 3),
+        "sim_per_wall": round(sim_s / max(rec.physics_wall_s, 1e-9), 1),
+        "render_ms_3cams": round(sum(render_ms[1:]) / max(1, len(render_ms) - 1), 2)
+        if len(render_ms) > 1 else None,
+        "max_heading_error_deg": round(max(abs(r.max_heading_error_deg) for r in results), 3),
+        "stalls": sum(r.status == "blocked" for r in results),
+        "timeouts": sum(r.status == "timeout" for r in results),
+        "commands": [{"status": r.status, "distance_m": round(r.distance_m, 4),
+                      "heading_error_deg": round(r.heading_error_deg, 3),
+                      "sim_time_s": round(r.sim_time_s, 3), "reason": r.reason} for r in results],
+    }
+    (out / "drive.json").write_text(json.dumps(record, indent=2) + "\n", encoding="utf-8")
+    return record
+
+
+def run(args: argparse.Namespace) -> int:
+    import os
+    import sys
+
+    maze, robot, controller = load_world_configs(args.config)
+    if args.no_images and "mujoco" not in sys.modules:
+        os.environ["MUJOCO_GL"] = "disable"  # no GL libraries needed at all
+    try:
+        record = drive(maze, robot, controller, route=args.route, out=args.out, seed=args.seed,
+                       images=not args.no_images)
+    except OSError as exc:
+        raise UserError(f"cannot write to '{args.out}': {exc.strerror}") from None
+    summary = {k: record[k] for k in ("reached", "final_pose", "goal", "path_length_m",
+                                      "sim_time_s", "wall_time_s", "max_heading_error_deg",
+                                      "stalls")}
+    print(json.dumps(summary))
+    return 0 if record["reached"] else 1

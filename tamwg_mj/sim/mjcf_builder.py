@@ -1,0 +1,173 @@
+"""Generate the T-maze + robot MJCF from (MazeConfig, RobotConfig) with dm_control's ``mjcf``.
+
+The XML text is a pure function of the two configs (the committed default asset
+``assets/mjcf/tmaze.xml`` is its output for the defaults; tests/test_assets.py checks that).
+Look: walls and floor flat neutral greys, posts and food emissive in their colours, one
+shadowless light plus an ambient headlight, no skybox, no multisampling (llvmpipe renders
+this in ~1-2 ms a frame at 160x120).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from tamwg_mj.sim._mujoco import mujoco  # noqa: F401  (before dm_control, which imports it)
+from dm_control import mjcf  # noqa: E402
+
+from tamwg_mj.config.maze import COLOURS, FOOD_COLOUR, MazeConfig  # noqa: E402
+from tamwg_mj.config.robot import RobotConfig  # noqa: E402
+from tamwg_mj.geometry import maze_segments  # noqa: E402
+from tamwg_mj.sim import names  # noqa: E402
+from tamwg_mj.sim.cameras import camera_infos, fovy_deg, range_camera_specs  # noqa: E402
+
+FLOOR_GREY = 0.35
+WALL_GREY = 0.6
+ROBOT_GREY = 0.25
+# Robot geoms live in this group, which the World hides from its own cameras.
+ROBOT_GEOM_GROUP = 2
+# Where the food waits while absent: far outside the maze, out of every camera's view.
+FOOD_PARKED = (0.0, 0.0, -5.0)
+
+
+def _r(values, nd: int = 6) -> list[float]:
+    """Rounded floats, so the XML text does not carry float noise."""
+    return [round(float(v), nd) + 0.0 for v in np.atleast_1d(values)]
+
+
+def _xyaxes(yaw_deg: float) -> list[float]:
+    """Camera axes looking horizontally along ``yaw_deg`` (MuJoCo cameras look along -z)."""
+    c, s = np.cos(np.radians(yaw_deg)), np.sin(np.radians(yaw_deg))
+    return _r([s, -c, 0.0, 0.0, 0.0, 1.0])  # x = right of the view, y = up
+
+
+def wall_boxes(maze: MazeConfig) -> list[tuple[list[float], list[float]]]:
+    """(centre, half-sizes) of one box per inner wall face, each box just outside its face.
+
+    Boxes are extended by the wall thickness at convex corners (closing the corner) and not
+    at reflex ones, where an extension would stick into the neighbouring corridor.
+    """
+    segs = maze_segments(maze)
+    t, hz = maze.wall_thickness, maze.wall_height / 2
+    n = len(segs)
+    dirs = [np.array([s[2] - s[0], s[3] - s[1]]) / np.hypot(s[2] - s[0], s[3] - s[1]) for s in segs]
+
+    def convex(a: np.ndarray, b: np.ndarray) -> bool:  # the outline runs counter-clockwise
+        return float(a[0] * b[1] - a[1] * b[0]) > 0
+
+    boxes = []
+    for i, s in enumerate(segs):
+        u = dirs[i]
+        normal = np.array([u[1], -u[0]])  # outward: right of a CCW outline
+        ext0 = t if convex(dirs[i - 1], u) else 0.0
+        ext1 = t if convex(u, dirs[(i + 1) % n]) else 0.0
+        length = float(np.hypot(s[2] - s[0], s[3] - s[1]))
+        mid = (s[:2] + s[2:]) / 2 + u * (ext1 - ext0) / 2 + normal * t / 2
+        along = (length + ext0 + ext1) / 2
+        half = [along, t / 2] if abs(u[0]) > 0.5 else [t / 2, along]
+        boxes.append((_r([mid[0], mid[1], hz]), _r([*half, hz])))
+    return boxes
+
+
+def _add_world(root: mjcf.RootElement, maze: MazeConfig) -> None:
+    asset, world = root.asset, root.worldbody
+    asset.add("material", name="floor", rgba=_r([FLOOR_GREY] * 3 + [1]), reflectance=0,
+              specular=0, shininess=0)
+    asset.add("material", name="wall", rgba=_r([WALL_GREY] * 3 + [1]), specular=0, shininess=0)
+    xs = [abs(s[0]) for s in maze_segments(maze)] + [abs(p.x) for p in maze.posts]
+    ys = [abs(s[1]) for s in maze_segments(maze)] + [abs(p.y) for p in maze.posts]
+    extent = _r([max(xs) + 1.0, max(ys) + 1.0, 0.1], 3)
+    world.add("geom", name=names.FLOOR, type="plane", size=extent, material="floor")
+    world.add("light", name="top", directional=True, castshadow=False, pos=[0, 0, 5],
+              dir=[0, 0, -1], diffuse=[0.35] * 3, specular=[0, 0, 0])
+    for i, (pos, size) in enumerate(wall_boxes(maze)):
+        world.add("geom", name=f"{names.WALL_PREFIX}{i}", type="box", pos=pos, size=size,
+                  material="wall")
+    for post in maze.posts:
+        asset.add("material", name=f"post_{post.colour}", rgba=_r([*COLOURS[post.colour], 1]),
+                  emission=1, specular=0, shininess=0)
+        world.add("geom", name=post.name, type="cylinder", material=f"post_{post.colour}",
+                  pos=_r([post.x, post.y, post.height / 2]), size=_r([post.radius, post.height / 2]))
+    # Food: a mocap body moved at run time. Not a collider (contype/conaffinity 0); its
+    # material alpha is 0 so rangefinders skip it (they ignore invisible geoms) and the World
+    # sets the alpha to 1 only while it renders.
+    asset.add("material", name=names.FOOD_MATERIAL, rgba=_r([*COLOURS[FOOD_COLOUR], 0]),
+              emission=1, specular=0, shininess=0)
+    food = world.add("body", name=names.FOOD_BODY, mocap=True, pos=list(FOOD_PARKED))
+    food.add("geom", name=names.FOOD_GEOM, type="cylinder", material=names.FOOD_MATERIAL,
+             size=_r([maze.food_radius, maze.food_height / 2]), pos=_r([0, 0, maze.food_height / 2]),
+             contype=0, conaffinity=0)
+    mid_y = (maze.base_length + maze.corridor_width) / 2
+    world.add("camera", name=names.OVERVIEW_CAMERA, pos=_r([0, mid_y, 2 * maze.arm_end_x + 1]),
+              xyaxes=[1, 0, 0, 0, 1, 0], fovy=60)
+
+
+def _add_robot(root: mjcf.RootElement, maze: MazeConfig, robot: RobotConfig) -> None:
+    asset = root.asset
+    asset.add("material", name="robot", rgba=_r([ROBOT_GREY] * 3 + [1]), specular=0)
+    x, y, heading = maze.start
+    half = np.radians(heading) / 2
+    body = root.worldbody.add("body", name=names.ROBOT_BODY, pos=_r([x, y, robot.axle_height_m]),
+                              quat=_r([np.cos(half), 0, 0, np.sin(half)]))
+    body.add("freejoint", name=names.ROBOT_JOINT)
+    r, h, m = robot.body_radius, robot.body_height, robot.body_mass
+    # Centre of mass behind the axle, over the caster, so the robot never tips forward.
+    body.add("inertial", pos=_r([-0.015, 0, 0.01]), mass=m,
+             diaginertia=_r([m * (3 * r * r + h * h) / 12] * 2 + [m * r * r / 2]))
+    g = ROBOT_GEOM_GROUP
+    body.add("geom", name="chassis", type="cylinder", size=_r([r, h / 2]), pos=[0, 0, 0.01],
+             material="robot", group=g, mass=0)
+    # Frictionless caster: priority makes its condim=1 win over the floor's condim=3.
+    cz = robot.caster_radius - robot.axle_height_m
+    body.add("geom", name="caster", type="sphere", size=_r([robot.caster_radius]),
+             pos=_r([-(r - robot.caster_radius - 0.01), 0, cz]), condim=1, priority=1,
+             friction=[0, 0, 0], material="robot", group=g, mass=0)
+    body.add("site", name=names.IMU_SITE, pos=[0, 0, 0.01], size=[0.01])
+    cam_z = robot.camera_height_m - robot.axle_height_m
+    for cam in camera_infos(robot):
+        body.add("camera", name=cam.name, pos=_r([0, 0, cam_z]), xyaxes=_xyaxes(cam.yaw_deg),
+                 fovy=_r([fovy_deg(cam)])[0], resolution=[cam.width, cam.height])
+    ray_z = robot.range_height_m - robot.axle_height_m
+    for spec in range_camera_specs(robot):
+        body.add("camera", name=spec.name, pos=_r([0, 0, ray_z]), xyaxes=_xyaxes(spec.yaw_deg),
+                 fovy=_r([spec.fovy_deg])[0], resolution=[spec.pixels, 1])
+    for side, sign in (("left", 1.0), ("right", -1.0)):
+        wheel = body.add("body", name=f"{side}_wheel", pos=_r([0, sign * robot.wheel_base / 2, 0]))
+        wheel.add("joint", name=names.WHEEL_JOINTS[side], type="hinge", axis=[0, 1, 0],
+                  damping=0.001, armature=robot.wheel_armature)
+        wheel.add("geom", name=f"{side}_wheel", type="cylinder", zaxis=[0, 1, 0],
+                  size=_r([robot.wheel_radius, robot.wheel_width / 2]), mass=robot.wheel_mass,
+                  friction=_r([robot.wheel_friction, 0.005, 0.0001]), material="robot", group=g)
+    w, tau = robot.max_wheel_speed, robot.max_wheel_torque
+    for side in ("left", "right"):
+        root.actuator.add("velocity", name=names.WHEEL_ACTUATORS[side],
+                          joint=names.WHEEL_JOINTS[side], kv=robot.actuator_kv,
+                          ctrlrange=_r([-w, w]), forcerange=_r([-tau, tau]))
+        root.sensor.add("jointpos", name=names.ENCODERS[side], joint=names.WHEEL_JOINTS[side])
+    root.sensor.add("gyro", name=names.GYRO, site=names.IMU_SITE)
+    for spec in range_camera_specs(robot):
+        root.sensor.add("rangefinder", name=f"{spec.name}_dist", camera=spec.name, data="dist")
+
+
+def build_mjcf(maze: MazeConfig, robot: RobotConfig) -> mjcf.RootElement:
+    """The whole scene as a dm_control MJCF element tree."""
+    root = mjcf.RootElement(model="tamwg_tmaze")
+    root.compiler.angle = "radian"
+    root.option.timestep = robot.timestep
+    root.option.integrator = "implicitfast"
+    vis = root.visual
+    getattr(vis, "global").offwidth = max(640, robot.camera_width)
+    getattr(vis, "global").offheight = max(480, robot.camera_height)
+    vis.quality.offsamples = 0
+    vis.headlight.ambient = [0.55] * 3
+    vis.headlight.diffuse = [0.25] * 3
+    vis.headlight.specular = [0, 0, 0]
+    root.default.geom.rgba = [0.5, 0.5, 0.5, 1]
+    _add_world(root, maze)
+    _add_robot(root, maze, robot)
+    return root
+
+
+def build_xml(maze: MazeConfig | None = None, robot: RobotConfig | None = None) -> str:
+    """Deterministic MJCF text for the two configs (defaults when None)."""
+    root = build_mjcf(maze or MazeConfig(), robot or RobotConfig())
+    return root.to_xml_string(precision=8, zero_threshold=1e-12) + "\n"

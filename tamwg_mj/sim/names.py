@@ -1,0 +1,17 @@
+"""Names of the MJCF elements the World looks up (shared by the builder and the World)."""
+
+from __future__ import annotations
+
+FLOOR = "floor"
+WALL_PREFIX = "wall_"
+ROBOT_BODY = "robot"
+ROBOT_JOINT = "robot_root"
+IMU_SITE = "imu"
+GYRO = "gyro"
+FOOD_BODY = "food"
+FOOD_GEOM = "food"
+FOOD_MATERIAL = "food"
+OVERVIEW_CAMERA = "overview"
+WHEEL_JOINTS = {"left": "left_wheel_hinge", "right": "right_wheel_hinge"}
+WHEEL_ACTUATORS = {"left": "left_motor", "right": "right_motor"}
+ENCODERS = {"left": "left_encoder", "right": "right_encoder"}

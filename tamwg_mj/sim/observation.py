@@ -1,0 +1,40 @@
+"""What the World hands its users after each step: one frozen record. No MuJoCo here."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Mapping
+
+import numpy as np
+
+from tamwg_mj.sim.cameras import CameraInfo
+
+Pose = tuple[float, float, float]  # x (m), y (m), heading (deg, CCW from +x)
+
+
+@dataclass(frozen=True)
+class Observation:
+    """The robot's senses at ``sim_time_s``; ``true_pose`` is for logging and tests only.
+
+    ``ranges`` (m) are sorted by ``range_angles_deg`` (relative to the heading, CCW positive,
+    in [-180, 180)); a ray that hits nothing reads -1. ``images`` maps camera name to an
+    HxWx3 uint8 RGB array, and is empty when the observation was not rendered.
+    """
+
+    sim_time_s: float
+    cameras: tuple[CameraInfo, ...]
+    ranges: np.ndarray
+    range_angles_deg: np.ndarray
+    odom_pose: Pose
+    true_pose: Pose
+    yaw_rate_dps: float              # gyro reading (with its noise and bias)
+    wheel_angles_rad: tuple[float, float]   # encoder readings, left and right
+    food_in_reach: bool
+    food_eaten: bool
+    images: Mapping[str, np.ndarray] = field(default_factory=dict)
+
+    def range_toward(self, bearing_deg: float = 0.0, cone_deg: float = 10.0) -> float:
+        """Shortest valid range within ``cone_deg`` of ``bearing_deg`` (inf when none)."""
+        off = (self.range_angles_deg - bearing_deg + 180.0) % 360.0 - 180.0
+        sel = (np.abs(off) <= cone_deg) & (self.ranges >= 0)
+        return float(self.ranges[sel].min()) if np.any(sel) else float("inf")

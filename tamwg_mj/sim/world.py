@@ -1,0 +1,248 @@
+"""The physical world: the T-maze and the robot in MuJoCo (the only module stepping MuJoCo).
+
+Wheel commands are rim speeds in m/s (clipped to the actuators' range). Odometry runs at the
+physics rate: distance from the quantised encoders (through wheel radii that carry a small,
+seeded calibration error), heading from the gyro (seeded white noise plus a bias drawn at each
+reset), so it drifts like a real robot's. Rendering is lazy: no GL context is made until
+``observe(render=True)`` or ``render_overview`` is first called.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from typing import Literal
+
+import numpy as np
+
+from tamwg_mj.config.maze import MazeConfig, wrap_deg
+from tamwg_mj.config.robot import RobotConfig
+from tamwg_mj.errors import UserError
+from tamwg_mj.sim import names
+from tamwg_mj.sim._mujoco import mujoco
+from tamwg_mj.sim.assets import read_default_xml
+from tamwg_mj.sim.cameras import CameraInfo, camera_infos, range_ray_bearings_deg
+from tamwg_mj.sim.mjcf_builder import FOOD_PARKED, ROBOT_GEOM_GROUP, build_xml
+from tamwg_mj.sim.observation import Observation, Pose
+
+Arm = Literal["left", "right"]
+
+EGL_HELP = ("offscreen rendering failed (MUJOCO_GL={gl}: {exc}); install the EGL/Mesa "
+            "libraries (apt-get install libegl1 libgl1-mesa-dri) and set MUJOCO_GL=egl before "
+            "mujoco is first imported, or run without rendering (e.g. tamwg drive --no-images)")
+
+
+def _yaw_deg(quat: np.ndarray) -> float:
+    w, x, y, z = quat
+    return math.degrees(math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+
+
+class World:
+    """T-maze + robot physics with noisy odometry, rangefinders and three cameras."""
+
+    def __init__(self, maze: MazeConfig | None = None, robot: RobotConfig | None = None) -> None:
+        self.maze = maze or MazeConfig()
+        self.robot = robot or RobotConfig()
+        default = self.maze == MazeConfig() and self.robot == RobotConfig()
+        xml = read_default_xml() if default else build_xml(self.maze, self.robot)
+        self.model = mujoco.MjModel.from_xml_string(xml)
+        self.data = mujoco.MjData(self.model)
+        self.cameras: tuple[CameraInfo, ...] = camera_infos(self.robot)
+        self._lookup()
+        self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
+        self._overview_option = mujoco.MjvOption()
+        self._overview_option.flags[mujoco.mjtVisFlag.mjVIS_RANGEFINDER] = 0
+        self._eye_option = mujoco.MjvOption()
+        self._eye_option.flags[mujoco.mjtVisFlag.mjVIS_RANGEFINDER] = 0
+        self._eye_option.geomgroup[ROBOT_GEOM_GROUP] = 0  # the rat does not see its own body
+        self.reset(seed=0)
+
+    # --- set-up ----------------------------------------------------------------------------
+    def _lookup(self) -> None:
+        """Cache every name -> id/address the hot loop needs."""
+        m = self.model
+        joint = m.joint(names.ROBOT_JOINT)
+        self._qadr, self._vadr = int(joint.qposadr[0]), int(joint.dofadr[0])
+        self._act = [m.actuator(names.WHEEL_ACTUATORS[s]).id for s in ("left", "right")]
+        # Odometry reads the encoder and gyro values straight from the state at every substep
+        # (what the jointpos/gyro sensors report; tests/test_world.py checks they agree), so the
+        # sensor stage, whose 64 rangefinder rays are 3/4 of an mj_step, runs only in observe().
+        self._enc = [int(m.joint(names.WHEEL_JOINTS[s]).qposadr[0]) for s in ("left", "right")]
+        self._gyro = self._vadr + 5  # free joint: angular velocity in the body frame; z = yaw
+        m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_SENSOR
+        first = m.sensor("range_0_dist")
+        self._range_adr = int(first.adr[0])
+        bearings = range_ray_bearings_deg(self.robot)
+        self._range_order = np.argsort(bearings, kind="stable")
+        self._range_angles = bearings[self._range_order]
+        self._range_angles.setflags(write=False)
+        self._food_mocap = int(m.body_mocapid[m.body(names.FOOD_BODY).id])
+        self._food_mat = m.material(names.FOOD_MATERIAL).id
+        self._dt = float(m.opt.timestep)
+
+    # --- episode control -------------------------------------------------------------------
+    def reset(self, seed: int, start_pose: Pose | None = None) -> Observation:
+        """Start an episode at ``start_pose`` (default: the maze start), with fresh noise."""
+        mujoco.mj_resetData(self.model, self.data)
+        self.rng = np.random.default_rng(seed)
+        r = self.robot
+        self._gyro_bias = math.radians(r.gyro_bias_dps) * float(self.rng.standard_normal())
+        self._odo_radius = r.wheel_radius * (1 + r.wheel_radius_error * self.rng.standard_normal(2))
+        self._food_xy: tuple[float, float] | None = None
+        self._food_eaten = False
+        self.data.mocap_pos[self._food_mocap] = FOOD_PARKED
+        self.place(start_pose or self.maze.start)
+        return self.observe()
+
+    def place(self, pose: Pose) -> None:
+        """Teleport the robot to ``pose`` at rest; odometry restarts there (benches, tests)."""
+        x, y, theta = (float(v) for v in pose)
+        half = math.radians(theta) / 2
+        q = self.data.qpos
+        q[self._qadr:self._qadr + 7] = (x, y, self.robot.axle_height_m,
+                                        math.cos(half), 0.0, 0.0, math.sin(half))
+        self.data.qvel[self._vadr:self._vadr + 6] = 0.0
+        self.data.ctrl[self._act] = 0.0
+        mujoco.mj_forward(self.model, self.data)
+        self._odom = [x, y, math.radians(theta)]
+        self._enc_prev = self._read_encoders()
+        self._gyro_last = 0.0
+
+    def set_food(self, arm: Arm | None) -> None:
+        """Put the food at the end of ``arm`` (or remove it with None)."""
+        if arm not in ("left", "right", None):
+            raise UserError(f"food arm must be 'left', 'right' or None, got {arm!r}")
+        self._food_eaten = False
+        if arm is None:
+            self._food_xy = None
+            self.data.mocap_pos[self._food_mocap] = FOOD_PARKED
+        else:
+            self._food_xy = self.maze.food_position(arm)
+            self.data.mocap_pos[self._food_mocap] = (*self._food_xy, 0.0)
+        mujoco.mj_kinematics(self.model, self.data)
+
+    def eat(self) -> bool:
+        """Eat the food if it is within reach: it disappears. True when something was eaten."""
+        if self._food_xy is None or not self._in_reach():
+            return False
+        self._food_xy = None
+        self._food_eaten = True
+        self.data.mocap_pos[self._food_mocap] = FOOD_PARKED
+        mujoco.mj_kinematics(self.model, self.data)
+        return True
+
+    # --- stepping --------------------------------------------------------------------------
+    def step(self, left_wheel_speed: float, right_wheel_speed: float,
+             n_substeps: int | None = None) -> None:
+        """Hold the wheel rim speeds (m/s) for ``n_substeps`` physics steps (default: one
+        control period)."""
+        n = self.robot.substeps if n_substeps is None else int(n_substeps)
+        w = self.robot.max_wheel_speed
+        ctrl = self.data.ctrl
+        ctrl[self._act[0]] = min(w, max(-w, left_wheel_speed / self.robot.wheel_radius))
+        ctrl[self._act[1]] = min(w, max(-w, right_wheel_speed / self.robot.wheel_radius))
+        noise = math.radians(self.robot.gyro_noise_dps) * self.rng.standard_normal(n)
+        m, d, qvel, dt = self.model, self.data, self.data.qvel, self._dt
+        odom = self._odom
+        for k in range(n):
+            mujoco.mj_step(m, d)
+            enc = self._read_encoders()
+            dl = (enc[0] - self._enc_prev[0]) * self._odo_radius[0]
+            dr = (enc[1] - self._enc_prev[1]) * self._odo_radius[1]
+            self._enc_prev = enc
+            rate = qvel[self._gyro] + self._gyro_bias + noise[k]
+            dth = rate * dt
+            ds = (dl + dr) / 2
+            mid = odom[2] + dth / 2
+            odom[0] += ds * math.cos(mid)
+            odom[1] += ds * math.sin(mid)
+            odom[2] += dth
+        self._gyro_last = rate if n else self._gyro_last
+
+    def _read_encoders(self) -> tuple[float, float]:
+        q, ticks = self.data.qpos, self.robot.encoder_ticks_per_rev
+        left, right = float(q[self._enc[0]]), float(q[self._enc[1]])
+        if ticks:
+            tick = 2 * math.pi / ticks
+            left, right = round(left / tick) * tick, round(right / tick) * tick
+        return left, right
+
+    # --- sensing ---------------------------------------------------------------------------
+    @property
+    def true_pose(self) -> Pose:
+        q = self.data.qpos[self._qadr:self._qadr + 7]
+        return (float(q[0]), float(q[1]), _yaw_deg(q[3:7]))
+
+    @property
+    def food_xy(self) -> tuple[float, float] | None:
+        return self._food_xy
+
+    def _in_reach(self) -> bool:
+        if self._food_xy is None:
+            return False
+        x, y, _ = self.true_pose
+        return math.hypot(x - self._food_xy[0], y - self._food_xy[1]) <= self.robot.reach_radius
+
+    def _sense(self) -> None:
+        """Run the sensor stage (rangefinders) for the current state."""
+        m = self.model
+        m.opt.disableflags &= ~int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
+        try:
+            mujoco.mj_forward(m, self.data)
+        finally:
+            m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_SENSOR
+
+    def observe(self, render: bool = False) -> Observation:
+        """The robot's senses now; camera images only when ``render``."""
+        self._sense()
+        n = self.robot.range_rays
+        ranges = np.array(self.data.sensordata[self._range_adr:self._range_adr + n])[self._range_order]
+        ox, oy, oth = (float(v) for v in self._odom)
+        return Observation(
+            sim_time_s=float(self.data.time), cameras=self.cameras, ranges=ranges,
+            range_angles_deg=self._range_angles, odom_pose=(ox, oy, wrap_deg(math.degrees(oth))),
+            true_pose=self.true_pose, yaw_rate_dps=math.degrees(self._gyro_last),
+            wheel_angles_rad=self._enc_prev, food_in_reach=self._in_reach(),
+            food_eaten=self._food_eaten, images=self.render() if render else {})
+
+    # --- rendering -------------------------------------------------------------------------
+    def _renderer(self, width: int, height: int) -> mujoco.Renderer:
+        key = (width, height)
+        if key not in self._renderers:
+            try:
+                self._renderers[key] = mujoco.Renderer(self.model, height=height, width=width)
+            except Exception as exc:  # the GL backends raise assorted types
+                detail = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+                raise UserError(EGL_HELP.format(gl=os.environ.get("MUJOCO_GL"), exc=detail)) from None
+        return self._renderers[key]
+
+    def _draw(self, camera: str, width: int, height: int, option: mujoco.MjvOption) -> np.ndarray:
+        renderer = self._renderer(width, height)
+        # The food's material is invisible (alpha 0) so the rangefinders skip it; show it here.
+        self.model.mat_rgba[self._food_mat, 3] = 1.0 if self._food_xy is not None else 0.0
+        try:
+            renderer.update_scene(self.data, camera=camera, scene_option=option)
+        finally:
+            self.model.mat_rgba[self._food_mat, 3] = 0.0
+        return renderer.render()
+
+    def render(self) -> dict[str, np.ndarray]:
+        """The three robot cameras: name -> HxWx3 uint8 RGB (the robot's own body hidden)."""
+        return {c.name: self._draw(c.name, c.width, c.height, self._eye_option)
+                for c in self.cameras}
+
+    def render_overview(self, width: int = 480, height: int = 480) -> np.ndarray:
+        """A top-down view of the whole maze, robot included, for figures and debugging."""
+        return self._draw(names.OVERVIEW_CAMERA, width, height, self._overview_option)
+
+    # --- lifetime --------------------------------------------------------------------------
+    def close(self) -> None:
+        for renderer in self._renderers.values():
+            renderer.close()
+        self._renderers.clear()
+
+    def __enter__(self) -> World:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
