@@ -11,8 +11,9 @@ from pathlib import Path
 from typing import Any, Literal
 
 from tamwg_mj.config.loader import build, read_toml, require
+from controllers.config import ControllerConfig
 from tamwg_mj.config.maze import MazeConfig
-from tamwg_mj.errors import ConfigError
+from tamwg_mj.config.robot import RobotConfig
 from tamwg_mj.model.params import ModelParams
 
 
@@ -48,13 +49,43 @@ class TrialConfig:
     """How a trial ends."""
 
     max_decisions: int = 25        # timeout: a trial that needs more ends as "timeout"
-    reach_radius: float = 0.2      # m: food within this distance is eaten
     max_trial_sim_s: float = 120.0  # physics: sim-time limit of one trial
 
     def __post_init__(self) -> None:
         require(self.max_decisions >= 1, "max_decisions", "must be >= 1")
-        require(self.reach_radius > 0, "reach_radius", "must be > 0 m")
         require(self.max_trial_sim_s > 0, "max_trial_sim_s", "must be > 0 s")
+
+
+@dataclass(frozen=True)
+class PerceptionConfig:
+    """What the physics robot senses with."""
+
+    cameras: bool = True           # false: no rendering (no landmarks, no food sighting)
+    look_for_food: bool = True
+
+
+@dataclass(frozen=True)
+class FaultConfig:
+    """Sensor faults injected in the physics world (all off by default)."""
+
+    range_noise_sigma: float = 0.0     # m, Gaussian noise on every range reading
+    range_dropout_prob: float = 0.0    # a reading is lost (-1) with this probability
+    camera_noise_sigma: float = 0.0    # grey levels, Gaussian pixel noise
+    black_frame_prob: float = 0.0      # a camera delivers a black frame with this probability
+    wheel_slip: float = 0.0            # relative odometry error per metre/radian moved
+
+    def __post_init__(self) -> None:
+        for key in ("range_noise_sigma", "camera_noise_sigma", "wheel_slip"):
+            require(getattr(self, key) >= 0, key, f"must be >= 0, got {getattr(self, key)}")
+        for key in ("range_dropout_prob", "black_frame_prob"):
+            v = getattr(self, key)
+            require(0 <= v <= 1, key, f"must be a probability in [0, 1], got {v}")
+
+    @property
+    def any(self) -> bool:
+        return any(getattr(self, f) > 0 for f in ("range_noise_sigma", "range_dropout_prob",
+                                                  "camera_noise_sigma", "black_frame_prob",
+                                                  "wheel_slip"))
 
 
 @dataclass(frozen=True)
@@ -65,12 +96,10 @@ class RunConfig:
     model: ModelParams = field(default_factory=ModelParams)
     trial: TrialConfig = field(default_factory=TrialConfig)
     phase: tuple[PhaseConfig, ...] = field(default_factory=_paper_protocol)
-    # Tables owned by the physics layer (robot, controller, perception, faults) are kept as
-    # plain tables here and validated by their own dataclasses when the physics world starts.
-    robot: dict = field(default_factory=dict)
-    controller: dict = field(default_factory=dict)
-    perception: dict = field(default_factory=dict)
-    faults: dict = field(default_factory=dict)
+    robot: RobotConfig = field(default_factory=RobotConfig)
+    controller: ControllerConfig = field(default_factory=ControllerConfig)
+    perception: PerceptionConfig = field(default_factory=PerceptionConfig)
+    faults: FaultConfig = field(default_factory=FaultConfig)
 
     def __post_init__(self) -> None:
         require(isinstance(self.seed, int) and self.seed >= 0, "seed",
@@ -82,23 +111,10 @@ class RunConfig:
         require(len(set(names)) == len(names), "phase", f"phase names repeat: {names}")
 
 
-_PLAIN_TABLES = ("robot", "controller", "perception", "faults")
-
-
 def load_run_config(path: str | Path | None = None, overrides: dict[str, Any] | None = None
                     ) -> RunConfig:
     """Read a run config (defaults when ``path`` is None) and apply CLI overrides."""
-    data = read_toml(path) if path is not None else {}
-    data = dict(data)
-    plain = {}
-    for key in _PLAIN_TABLES:
-        if key in data:
-            if not isinstance(data[key], dict):
-                raise ConfigError(key, "expected a table")
-            plain[key] = data.pop(key)
-    cfg = build(RunConfig, data)
-    if plain:
-        cfg = replace(cfg, **plain)
+    cfg = build(RunConfig, read_toml(path) if path is not None else {})
     for key, value in (overrides or {}).items():
         if value is not None:
             cfg = replace(cfg, **{key: value})

@@ -25,9 +25,10 @@ NOMINAL_TURN_RATE = 120.0    # deg/s
 class KinematicWorld:
     """Discrete steps in the exact maze geometry."""
 
-    def __init__(self, maze: MazeConfig, trial: TrialConfig) -> None:
+    def __init__(self, maze: MazeConfig, trial: TrialConfig, reach_radius: float) -> None:
         self.maze = maze
         self.trial = trial
+        self.reach_radius = reach_radius
         self.segments = maze_segments(maze)
         self.pose = tuple(maze.start)
         self.food: tuple[float, float] | None = None
@@ -41,7 +42,7 @@ class KinematicWorld:
         eaten = False
         x, y, _ = self.pose
         if self.food is not None and math.hypot(self.food[0] - x, self.food[1] - y) <= \
-                self.trial.reach_radius:
+                self.reach_radius:
             self.food, eaten = None, True
         percept = ideal_percept(self.maze, self.pose, self.food, self.segments)
         return Sensed(percept, self.pose, self.pose, eaten, self.sim_time, food_xy=self.food)

@@ -1,0 +1,80 @@
+"""The physics world: the MuJoCo robot senses through cameras and rangefinders and acts through
+the PD motion executor. The runner sees only the TrialWorld contract (worlds/base.py).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from controllers.executor import MotionExecutor
+from perception.pipeline import perceive
+from tamwg_mj.config.run import RunConfig
+from tamwg_mj.model.agent import Decision
+from tamwg_mj.worlds.base import ActResult, Sensed
+from tamwg_mj.worlds.faults import OdometrySlip, faulty_images, faulty_ranges
+
+
+class StageTimer:
+    """Wall time spent per stage (rendering, perception, physics), for ``tamwg bench``."""
+
+    def __init__(self) -> None:
+        self.seconds: dict[str, float] = {"render": 0.0, "perception": 0.0, "physics": 0.0}
+
+    def add(self, stage: str, seconds: float) -> None:
+        self.seconds[stage] = self.seconds.get(stage, 0.0) + seconds
+
+
+class PhysicsWorld:
+    """MuJoCo T-maze with the wheeled robot."""
+
+    def __init__(self, cfg: RunConfig) -> None:
+        from tamwg_mj.sim.world import World   # the only import of the MuJoCo layer
+
+        self.cfg = cfg
+        self.world = World(cfg.maze, cfg.robot)
+        self.executor = MotionExecutor(self.world, cfg.controller,
+                                       wheel_base_m=cfg.robot.wheel_base)
+        self.trial_no = 0
+        self.fault_rng = np.random.default_rng(np.random.SeedSequence([cfg.seed, 0xFA]))
+        self.slip = OdometrySlip(cfg.faults.wheel_slip)
+        self.timer = StageTimer()
+
+    def start_trial(self, *, food_arm: str | None, start_pose: tuple[float, float, float]) -> None:
+        self.trial_no += 1
+        # Each trial's sensor noise comes from (seed, trial): a resumed run draws the same.
+        seed = int(np.random.SeedSequence([self.cfg.seed, self.trial_no]).generate_state(1)[0])
+        self.world.reset(seed=seed, start_pose=start_pose)
+        self.world.set_food(food_arm)
+        self.fault_rng = np.random.default_rng(np.random.SeedSequence([self.cfg.seed, self.trial_no,
+                                                                        0xFA]))
+        self.slip.reset()
+
+    def sense(self) -> Sensed:
+        t0 = time.perf_counter()
+        render = self.cfg.perception.cameras
+        obs = self.world.observe(render=render)
+        t1 = time.perf_counter()
+        self.timer.add("render" if render else "physics", t1 - t0)
+        eaten = self.world.eat() if obs.food_in_reach else False
+        faults = self.cfg.faults
+        images = faulty_images(obs.images, faults, self.fault_rng) if render else None
+        ranges = faulty_ranges(obs.ranges, faults, self.fault_rng) if faults.any else obs.ranges
+        odom = self.slip(obs.odom_pose, self.fault_rng)
+        offset = odom[2] - 45.0 * round(odom[2] / 45.0)
+        percept = perceive(images, obs.cameras, ranges, obs.range_angles_deg, self.cfg.maze,
+                           look_for_food=self.cfg.perception.look_for_food,
+                           axis_offset_deg=offset)
+        self.timer.add("perception", time.perf_counter() - t1)
+        return Sensed(percept, odom, obs.true_pose, eaten, obs.sim_time_s,
+                      images=images or None, food_xy=self.world.food_xy)
+
+    def act(self, decision: Decision) -> ActResult:
+        t0 = time.perf_counter()
+        res = self.executor.execute(decision.heading_deg, decision.displacement_m)
+        self.timer.add("physics", time.perf_counter() - t0)
+        return ActResult(res.status, res.distance_m, res.sim_time_s)
+
+    def close(self) -> None:
+        self.world.close()
