@@ -17,7 +17,7 @@ $(VENV)/.installed: pyproject.toml
 install: $(VENV)/.installed
 
 run: $(VENV)/.installed
-	$(VENV)/bin/tamwg drive --route left --out runs/drive-left
+	$(VENV)/bin/tamwg run --out runs/paper --force
 
 test: $(VENV)/.installed
 	$(VENV)/bin/python -m pytest -q

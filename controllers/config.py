@@ -18,7 +18,7 @@ class ControllerConfig:
     turn_kp: float = 5.0              # (rad/s) per rad of heading error, turning in place
     turn_kd: float = 0.15             # s: damps the rate (derivative on measurement, no kick)
     hold_kp: float = 4.0              # heading hold while driving straight
-    hold_kd: float = 0.05
+    hold_kd: float = 0.05             # s: damping while holding a heading
     max_turn_rate_dps: float = 200.0  # clamp on the commanded turn rate
     heading_tol_deg: float = 1.5      # a turn is done within this ...
     rate_tol_dps: float = 5.0         # ... and turning slower than this ...
@@ -31,12 +31,13 @@ class ControllerConfig:
     distance_tol: float = 0.002       # m
     # --- blocked ---------------------------------------------------------------------------
     stop_distance_m: float = 0.15     # range ahead (from the centre) below this: blocked
+    range_check_steps: int = 3        # read the range fan every this many control periods
     front_cone_deg: float = 10.0      # rays within this of straight ahead count as "ahead"
     stall_window_s: float = 0.5       # wheels commanded this long ...
     stall_min_progress_m: float = 0.01   # ... with less odometry progress than this: stalled
     stall_min_turn_deg: float = 2.0      # (the same while turning in place)
     # --- timeouts --------------------------------------------------------------------------
-    turn_timeout_s: float = 5.0
+    turn_timeout_s: float = 5.0       # a turn taking longer ends as timeout
     move_timeout_factor: float = 2.0  # allow factor x (distance / cruise_speed) ...
     move_timeout_margin_s: float = 3.0   # ... plus this
 
@@ -51,5 +52,7 @@ class ControllerConfig:
                     "stall_min_turn_deg", "move_timeout_margin_s"):
             value = getattr(self, key)
             require(value >= 0, key, f"must be >= 0, got {value}")
+        require(self.range_check_steps >= 1, "range_check_steps",
+                f"must be >= 1, got {self.range_check_steps}")
         require(self.min_speed <= self.cruise_speed, "min_speed",
                 f"{self.min_speed} m/s exceeds cruise_speed {self.cruise_speed} m/s")

@@ -32,7 +32,7 @@ class WorldLike(Protocol):
     def step(self, left_wheel_speed: float, right_wheel_speed: float,
              n_substeps: int | None = None) -> None: ...
 
-    def observe(self, render: bool = False) -> ObservationLike: ...
+    def observe(self, render: bool = False, ranges: bool = True) -> ObservationLike: ...
 
 
 @dataclass(frozen=True)
@@ -89,7 +89,7 @@ class MotionExecutor:
 
     def turn(self, heading_deg: float) -> MotionResult:
         """Turn in place to absolute ``heading_deg`` and settle there."""
-        c, obs = self.config, self.world.observe()
+        c, obs = self.config, self.world.observe(ranges=False)
         t0 = obs.sim_time_s
         stall = _Stall(c.stall_window_s, c.stall_min_turn_deg)
         turned, last = 0.0, obs.odom_pose[2]
@@ -109,7 +109,7 @@ class MotionExecutor:
                 return self._stop("blocked", 0.0, error, 0.0, t - t0,
                                   f"turned < {c.stall_min_turn_deg} deg in {c.stall_window_s} s")
             self.world.step(*wheel_speeds(0.0, rate, self.wheel_base))
-            obs = self.world.observe()
+            obs = self.world.observe(ranges=False)    # turning in place needs no range
             calm = (abs(wrap_deg(heading_deg - obs.odom_pose[2])) <= c.heading_tol_deg
                     and abs(obs.yaw_rate_dps) <= c.rate_tol_dps)
             settled = settled + (obs.sim_time_s - t) if calm else 0.0
@@ -125,6 +125,7 @@ class MotionExecutor:
         limit = c.move_timeout_factor * goal / c.cruise_speed + c.move_timeout_margin_s
         stall = _Stall(c.stall_window_s, c.stall_min_progress_m)
         speed, max_err, dt = 0.0, 0.0, 0.02  # dt: the last step's length (for the ramp)
+        steps = 0
         while True:
             t, (x, y, heading) = obs.sim_time_s, obs.odom_pose
             progress = sign * ((x - x0) * ux + (y - y0) * uy)
@@ -145,7 +146,10 @@ class MotionExecutor:
                         max(c.min_speed, c.distance_kp * to_go))
             rate = self.hold_pd.turn_rate_dps(heading_deg, heading, obs.yaw_rate_dps)
             self.world.step(*wheel_speeds(sign * speed, rate, self.wheel_base))
-            obs = self.world.observe()
+            steps += 1
+            # The range ahead is read every range_check_steps control periods: at cruise speed
+            # the robot moves ~2 cm between checks, far less than stop_distance_m.
+            obs = self.world.observe(ranges=steps % c.range_check_steps == 0)
             dt = max(1e-3, obs.sim_time_s - t)
 
     def _stop(self, status: Status, distance: float, error: float, max_err: float,

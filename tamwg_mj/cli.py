@@ -25,6 +25,9 @@ COMMANDS = [
     "tamwg_mj.commands.build_assets",
     "tamwg_mj.commands.drive",
     "tamwg_mj.commands.run",
+    "tamwg_mj.commands.sweep",
+    "tamwg_mj.commands.config",
+    "tamwg_mj.commands.bench",
 ]
 
 

@@ -48,7 +48,7 @@ class FakeWorld:
             self.y = ny
         self.t += dt
 
-    def observe(self, render=False):
+    def observe(self, render=False, ranges=True):
         return _Obs(self.t, (self.x, self.y, self.th), self.rate, self.wall_y - self.y)
 
 
@@ -99,7 +99,7 @@ def test_pd_step_response_90_deg_in_physics(world):
             headings.append(world.true_pose[2])
             times.append(world.data.time)
 
-        def observe(self, render=False):
+        def observe(self, render=False, ranges=True):
             return world.observe()
 
     ex.world = Spy()

@@ -1,6 +1,6 @@
 <mujoco model="tamwg_tmaze">
   <compiler angle="radian"/>
-  <option timestep="0.002" integrator="implicitfast"/>
+  <option timestep="0.004" integrator="implicitfast"/>
   <visual>
     <global offwidth="640" offheight="480"/>
     <quality offsamples="0"/>

@@ -66,8 +66,8 @@ class _Recorder:
         self.path_length += math.hypot(x - self._last[0], y - self._last[1])
         self._last = pose
 
-    def observe(self, render: bool = False):
-        return self.world.observe(render)
+    def observe(self, render: bool = False, ranges: bool = True):
+        return self.world.observe(render, ranges)
 
 
 def _save_views(world, out: Path, tag: str, render_ms: list[float]) -> None:

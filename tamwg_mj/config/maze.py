@@ -34,12 +34,12 @@ ROBOT_RADIUS = 0.11
 class PostConfig:
     """One landmark post standing outside the maze."""
 
-    name: str = "post"
-    x: float = 0.0
-    y: float = 0.0
-    colour: str = "red"
-    radius: float = 0.1
-    height: float = 1.2
+    name: str = "post"             # label in outputs and recordings
+    x: float = 0.0                 # position (m), outside the maze
+    y: float = 0.0                 # (m)
+    colour: str = "red"            # its identity: red, yellow, cyan, blue or magenta
+    radius: float = 0.1            # (m)
+    height: float = 1.2            # (m), must stand clear above the walls
 
     def __post_init__(self) -> None:
         require(self.colour in COLOURS, "colour",
@@ -73,9 +73,9 @@ class MazeConfig:
     wall_thickness: float = 0.04   # (m)
     start: tuple[float, float, float] = (0.0, 0.25, 90.0)  # x, y (m), heading (deg)
     food_left: tuple[float, ...] = ()   # (x, y); () = arm end default
-    food_right: tuple[float, ...] = ()
-    food_radius: float = 0.06
-    food_height: float = 0.12
+    food_right: tuple[float, ...] = ()  # (x, y); () = arm end default
+    food_radius: float = 0.06      # green food cylinder (m)
+    food_height: float = 0.12      # (m)
     posts: tuple[PostConfig, ...] = field(default_factory=_default_posts)
 
     def __post_init__(self) -> None:

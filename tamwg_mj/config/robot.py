@@ -22,13 +22,13 @@ class RobotConfig:
     # --- body ------------------------------------------------------------------------------
     body_radius: float = ROBOT_RADIUS   # chassis cylinder = the footprint the maze checks
     body_height: float = 0.04           # chassis cylinder height; its top stays below the rays
-    body_mass: float = 1.5
-    wheel_radius: float = 0.035
-    wheel_width: float = 0.02
+    body_mass: float = 1.5             # kg
+    wheel_radius: float = 0.035         # m
+    wheel_width: float = 0.02           # m
     wheel_base: float = 0.18            # distance between the two wheels' mid-planes
-    wheel_mass: float = 0.08
+    wheel_mass: float = 0.08            # kg
     wheel_friction: float = 1.0         # sliding friction: lower it to provoke wheel slip
-    caster_radius: float = 0.015
+    caster_radius: float = 0.015        # m, the passive caster sphere
     # --- actuators: velocity servos on the wheel hinges ------------------------------------
     actuator_kv: float = 0.5            # N m per (rad/s) of wheel speed error
     max_wheel_speed: float = 15.0       # rad/s (ctrlrange); 15 rad/s x 0.035 m = 0.525 m/s
@@ -36,15 +36,15 @@ class RobotConfig:
     wheel_armature: float = 0.001       # kg m^2: motor + gearbox inertia; without it the stiff
                                         # velocity servo chatters and the wheels slip when braking
     # --- cameras (three, fixed yaw offsets and 106.667 deg each: see tamwg_mj.sim.cameras) --
-    camera_width: int = 160
-    camera_height: int = 120
+    camera_width: int = 160             # pixels of each of the three cameras
+    camera_height: int = 120            # pixels
     camera_height_m: float = 0.10       # below the wall top, so walls hide the floor beyond
     # --- rangefinder fan -------------------------------------------------------------------
     range_height_m: float = 0.085       # above the wheel top, below the wall top
     range_rays: int = 64                # over 360 deg, split evenly over range_cameras
     range_cameras: int = 4              # each covers 360/range_cameras deg (must be < 180)
     # --- simulation timing -----------------------------------------------------------------
-    timestep: float = 0.002             # physics step (s)
+    timestep: float = 0.004             # physics step (s); implicitfast is stable here
     control_period: float = 0.02        # one World.step() by default (s)
     # --- odometry noise (drawn from the World's seeded generator) --------------------------
     encoder_ticks_per_rev: int = 2048   # quantisation of the wheel encoders

@@ -21,11 +21,11 @@ from tamwg_mj.model.params import ModelParams
 class PhaseConfig:
     """One phase of the protocol."""
 
-    name: str = "phase"
-    trials: int = 1
-    food: Literal["none", "left", "right"] = "none"
+    name: str = "phase"            # shown in outputs (training / testing are scored)
+    trials: int = 1                # number of trials (at most, with until_both_arms)
+    food: Literal["none", "left", "right"] = "none"  # arm whose end holds food
     # Habituation ends early once the rat has been in both arms [paper 4.1].
-    until_both_arms: bool = False
+    until_both_arms: bool = False  # end the phase once both arms were visited
 
     def __post_init__(self) -> None:
         require(bool(self.name), "name", "must not be empty")
@@ -61,7 +61,7 @@ class PerceptionConfig:
     """What the physics robot senses with."""
 
     cameras: bool = True           # false: no rendering (no landmarks, no food sighting)
-    look_for_food: bool = True
+    look_for_food: bool = True     # false: the food detector is off (food never seen)
 
 
 @dataclass(frozen=True)
@@ -90,8 +90,8 @@ class FaultConfig:
 
 @dataclass(frozen=True)
 class RunConfig:
-    seed: int = 0
-    world: Literal["physics", "kinematic"] = "physics"
+    seed: int = 0                  # every random draw of the run follows from it
+    world: Literal["physics", "kinematic"] = "physics"  # physics: MuJoCo robot; kinematic: NSL-like reference
     maze: MazeConfig = field(default_factory=MazeConfig)
     model: ModelParams = field(default_factory=ModelParams)
     trial: TrialConfig = field(default_factory=TrialConfig)

@@ -36,11 +36,11 @@ class FDLParams:
     """Feature detector layers: 400 units, 5 neighbourhoods of 80 [P 3.4], 20 rank-coded
     winners per neighbourhood and a 0.001 normalised Hebbian rate [V 3]."""
 
-    units: int = 400
-    neighbourhoods: int = 5
-    winners: int = 20
+    units: int = 400             # [P 3.4] units of every feature detector layer
+    neighbourhoods: int = 5      # [P 3.4] competition groups of units/5
+    winners: int = 20            # [V 3] rank-coded winners per neighbourhood
     connectivity: float = 0.5    # [P 3.4] each input cell reaches 50% of the units
-    learning_rate: float = 0.001
+    learning_rate: float = 0.001  # [V 3] normalised Hebbian rate
 
     def __post_init__(self) -> None:
         require(self.units % self.neighbourhoods == 0, "units",
@@ -62,7 +62,7 @@ class SchemaParams:
     drl_sigma: float = 2.0           # cells; [V 3] exp(-d^2/8)
     # InputPCL gains of the walls, path-integration and landmarks parts [D]: the walls part
     # carries the affordance state, which the paper says decides places (its Fig. 9b-9e).
-    ipcl_gains: tuple[float, float, float] = (1.0, 0.2, 0.2)
+    ipcl_gains: tuple[float, float, float] = (1.0, 0.2, 0.2)  # walls, path int., landmarks [D]
 
     def __post_init__(self) -> None:
         require(self.drl_size >= 10, "drl_size", "must be >= 10")
@@ -98,7 +98,7 @@ class WGParams:
     path_discount: float = 0.8    # expectation over a sequence of nodes [P 2.2], [D]
     path_depth: int = 4           # nodes looked ahead [D]
     re_sigma: float = 4.0         # cells of the RE_WG Gaussians [V 5]
-    weight_limit: float = 1.5
+    weight_limit: float = 1.5     # node actor weights stay in [-limit, limit] [D]
 
     def __post_init__(self) -> None:
         require(0 < self.similarity <= 1, "similarity", "must be in (0, 1]")

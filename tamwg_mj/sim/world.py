@@ -32,6 +32,10 @@ EGL_HELP = ("offscreen rendering failed (MUJOCO_GL={gl}: {exc}); install the EGL
             "mujoco is first imported, or run without rendering (e.g. tamwg drive --no-images)")
 
 
+_EMPTY = np.zeros(0)
+_EMPTY.setflags(write=False)
+
+
 def _yaw_deg(quat: np.ndarray) -> float:
     w, x, y, z = quat
     return math.degrees(math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
@@ -192,15 +196,20 @@ class World:
         finally:
             m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_SENSOR
 
-    def observe(self, render: bool = False) -> Observation:
-        """The robot's senses now; camera images only when ``render``."""
-        self._sense()
-        n = self.robot.range_rays
-        ranges = np.array(self.data.sensordata[self._range_adr:self._range_adr + n])[self._range_order]
+    def observe(self, render: bool = False, ranges: bool = True) -> Observation:
+        """The robot's senses now; camera images only when ``render``; the rangefinder fan
+        (3/4 of the cost of a physics step) only when ``ranges``, else ``ranges`` is empty."""
+        if ranges:
+            self._sense()
+            n = self.robot.range_rays
+            fan = np.array(self.data.sensordata[self._range_adr:self._range_adr + n])[self._range_order]
+            angles = self._range_angles
+        else:
+            fan, angles = _EMPTY, _EMPTY
         ox, oy, oth = (float(v) for v in self._odom)
         return Observation(
-            sim_time_s=float(self.data.time), cameras=self.cameras, ranges=ranges,
-            range_angles_deg=self._range_angles, odom_pose=(ox, oy, wrap_deg(math.degrees(oth))),
+            sim_time_s=float(self.data.time), cameras=self.cameras, ranges=fan,
+            range_angles_deg=angles, odom_pose=(ox, oy, wrap_deg(math.degrees(oth))),
             true_pose=self.true_pose, yaw_rate_dps=math.degrees(self._gyro_last),
             wheel_angles_rad=self._enc_prev, food_in_reach=self._in_reach(),
             food_eaten=self._food_eaten, images=self.render() if render else {})

@@ -1,0 +1,131 @@
+"""``tamwg bench``: time one full default run, stage by stage.
+
+Prints one JSON object: wall time and the share of each stage (rendering, perception, model,
+physics, recording, other), simulated seconds per wall second, the cost per decision, and the
+cost of a bare model step (ideal percepts, no world).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import tempfile
+import time
+from pathlib import Path
+
+from tamwg_mj.commands.run import add_run_arguments, config_from_args
+from tamwg_mj.model.agent import Decision
+from tamwg_mj.worlds.base import ActResult, Sensed, TrialWorld
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("bench", help="time one full default run, stage by stage",
+                       description="Time one full run (default config unless --config) and "
+                       "print each stage's share of the wall time as JSON.")
+    add_run_arguments(p)
+    p.add_argument("--record", action="store_true", help="also record (to a temporary .rrd)")
+    p.add_argument("--model-steps", type=int, default=500,
+                   help="bare model steps to time (default 500)")
+    p.set_defaults(func=main)
+
+
+class TimedWorld:
+    """Wraps a world: the time between a sense() and the next act() is the model's."""
+
+    def __init__(self, world: TrialWorld) -> None:
+        self.inner = world
+        self.model_s = 0.0
+        self._sensed_at: float | None = None
+
+    def start_trial(self, **kw) -> None:
+        self.inner.start_trial(**kw)
+
+    def sense(self) -> Sensed:
+        s = self.inner.sense()
+        self._sensed_at = time.perf_counter()
+        return s
+
+    def decided(self) -> None:
+        if self._sensed_at is not None:
+            self.model_s += time.perf_counter() - self._sensed_at
+            self._sensed_at = None
+
+    def act(self, decision: Decision) -> ActResult:
+        self.decided()
+        return self.inner.act(decision)
+
+    def close(self) -> None:
+        self.inner.close()
+
+
+def bare_model_step_ms(cfg, steps: int) -> float:
+    """Milliseconds per model step on ideal percepts along the base corridor."""
+    from tamwg_mj.geometry import ideal_percept
+    from tamwg_mj.model.agent import TamWgAgent
+
+    agent = TamWgAgent(cfg.model, cfg.maze, cfg.seed)
+    x, y, h = cfg.maze.start
+    poses = [(x, y + 0.5 * k, h) for k in range(4)]
+    percepts = [ideal_percept(cfg.maze, p, None) for p in poses]
+    agent.reset_trial()
+    for i in range(50):
+        agent.step(percepts[i % 4], poses[i % 4])
+    t0 = time.perf_counter()
+    for i in range(steps):
+        agent.step(percepts[i % 4], poses[i % 4])
+    return (time.perf_counter() - t0) / steps * 1e3
+
+
+def main(args: argparse.Namespace) -> int:
+    from tamwg_mj.runner.experiment import make_world, run_experiment
+
+    cfg = config_from_args(args)
+    world = TimedWorld(make_world(cfg))
+    rec_s = [0.0]
+    recorder = None
+    with tempfile.TemporaryDirectory() as tmp:
+        if args.record:
+            from tamwg_mj.recording.recorder import Recorder
+            recorder = Recorder(cfg, Path(tmp) / "bench.rrd")
+
+        def on_step(sensed, decision, agent):
+            world.decided()
+            if recorder is not None:
+                t = time.perf_counter()
+                recorder.step(sensed, decision, agent)
+                rec_s[0] += time.perf_counter() - t
+
+        def on_trial(rec):
+            world.decided()
+            if recorder is not None:
+                t = time.perf_counter()
+                recorder.trial(rec)
+                rec_s[0] += time.perf_counter() - t
+
+        t0 = time.perf_counter()
+        summary = run_experiment(cfg, Path(tmp) / "run", world=world, on_step=on_step,
+                                 on_trial=on_trial,
+                                 on_phase=recorder.phase if recorder else None)
+        if recorder is not None:
+            recorder.close()
+        wall = time.perf_counter() - t0
+    world.close()
+    stages = dict(getattr(world.inner, "timer", None).seconds) if hasattr(world.inner, "timer") \
+        else {}
+    stages["model"] = world.model_s
+    stages["recording"] = rec_s[0]
+    stages["other"] = max(0.0, wall - sum(stages.values()))
+    totals = summary["totals"]
+    out = {
+        "world": cfg.world, "seed": cfg.seed, "trials": totals["trials"],
+        "decisions": totals["decisions"], "wall_time_s": round(wall, 3),
+        "sim_time_s": totals["sim_time_s"],
+        "sim_s_per_wall_s": round(totals["sim_time_s"] / wall, 2),
+        "ms_per_decision": round(wall / max(totals["decisions"], 1) * 1e3, 3),
+        "stage_seconds": {k: round(v, 3) for k, v in stages.items()},
+        "stage_share": {k: round(v / wall, 3) for k, v in stages.items()},
+        "bare_model_step_ms": round(bare_model_step_ms(cfg, args.model_steps), 3),
+        "testing_correct_rate": summary["phases"].get("testing", {}).get("correct_rate"),
+    }
+    print(json.dumps(out, indent=2))
+    return 0

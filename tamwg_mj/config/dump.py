@@ -1,0 +1,101 @@
+"""Write a config dataclass back out as commented TOML, and list every key for the README.
+
+The comments come from the dataclasses' own source (``name: type = default  # comment``), so
+``configs/default.toml`` and the README's key table cannot drift from the code.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import inspect
+import re
+from typing import Any, Iterator
+
+_FIELD_RE = re.compile(r"^\s+(\w+)\s*:\s*[^=#]+?(?:=[^#]*)?#\s*(.+)$")
+
+
+def field_comments(cls: type) -> dict[str, str]:
+    """name -> trailing comment of each field line in the class body."""
+    out: dict[str, str] = {}
+    try:
+        lines = inspect.getsource(cls).splitlines()
+    except (OSError, TypeError):
+        return out
+    for line in lines:
+        m = _FIELD_RE.match(line)
+        if m and m.group(1) not in out:
+            out[m.group(1)] = m.group(2).strip()
+    return out
+
+
+def _value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float)):
+        return repr(v)
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_value(x) for x in v) + "]"
+    raise TypeError(f"cannot write {type(v).__name__} to TOML")
+
+
+def _is_table_list(v: Any) -> bool:
+    return isinstance(v, tuple) and bool(v) and all(dataclasses.is_dataclass(x) for x in v)
+
+
+def _emit(obj: Any, path: str, out: list[str]) -> None:
+    comments = field_comments(type(obj))
+    scalars, tables, table_lists = [], [], []
+    for f in dataclasses.fields(obj):
+        v = getattr(obj, f.name)
+        if dataclasses.is_dataclass(v):
+            tables.append((f.name, v))
+        elif _is_table_list(v):
+            table_lists.append((f.name, v))
+        else:
+            scalars.append((f.name, v))
+    for name, v in scalars:
+        note = f"  # {comments[name]}" if name in comments else ""
+        out.append(f"{name} = {_value(v)}{note}")
+    for name, v in tables:
+        full = f"{path}.{name}" if path else name
+        out.append("")
+        out.append(f"[{full}]")
+        _emit(v, full, out)
+    for name, items in table_lists:
+        full = f"{path}.{name}" if path else name
+        for item in items:
+            out.append("")
+            out.append(f"[[{full}]]")
+            _emit(item, full, out)
+
+
+def to_toml(obj: Any, header: str = "") -> str:
+    """Commented TOML text for a (nested) config dataclass."""
+    out = [f"# {line}" if line else "#" for line in header.splitlines()]
+    if out:
+        out.append("")
+    _emit(obj, "", out)
+    return "\n".join(out).rstrip() + "\n"
+
+
+def iter_keys(obj: Any, path: str = "") -> Iterator[tuple[str, Any, str]]:
+    """(dotted key, default, comment) for every scalar key, depth first."""
+    comments = field_comments(type(obj))
+    for f in dataclasses.fields(obj):
+        v = getattr(obj, f.name)
+        full = f"{path}.{f.name}" if path else f.name
+        if dataclasses.is_dataclass(v):
+            yield from iter_keys(v, full)
+        elif _is_table_list(v):
+            yield from iter_keys(v[0], full + "[]")
+        else:
+            yield full, v, comments.get(f.name, "")
+
+
+def markdown_table(obj: Any) -> str:
+    rows = ["| key | default | meaning |", "|---|---|---|"]
+    for key, default, comment in iter_keys(obj):
+        rows.append(f"| `{key}` | `{_value(default)}` | {comment.replace('|', '/')} |")
+    return "\n".join(rows) + "\n"
