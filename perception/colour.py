@@ -1,0 +1,78 @@
+"""Colour identity by hue: one lookup turns an RGB frame into a label image.
+
+Posts and food are flat, fully saturated primaries; walls, floor and sky are neutral greys.
+Hue survives shading and blending with greys (antialiased edges), so identity is decided by hue
+alone, with a tolerance well inside half the 60-degree spacing of the palette: a hue between
+two palette colours (orange, purple, ...) belongs to none and is never reported.
+"""
+
+from __future__ import annotations
+
+import colorsys
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from tamwg_mj.config.maze import COLOURS
+
+# OpenCV 8-bit hue is degrees / 2 (0..179).
+HUE_TOL_DEG = 12.0           # a pixel belongs to a colour within this hue distance
+BLOB_HUE_TOL_DEG = 6.0       # a blob's median hue must be this close (rejects near-misses)
+SAT_MIN = 128                # hard mask: saturation (0..255)
+VAL_MIN = 60                 # hard mask: value (0..255)
+SOFT_SAT_MIN = 24            # soft coverage: faint antialiased edge pixels still count
+
+
+def nominal_hue_deg(colour: str) -> float:
+    """Hue (deg) of a palette colour."""
+    r, g, b = COLOURS[colour]
+    return colorsys.rgb_to_hsv(r, g, b)[0] * 360.0
+
+
+@dataclass(frozen=True)
+class ColourFrame:
+    """One frame classified: hard labels (0 = none, k = 1 + index into ``colours``) plus the
+    HSV planes from which blob windows derive their soft coverage."""
+
+    colours: tuple[str, ...]
+    label: np.ndarray        # uint8 HxW, saturated, bright pixels of a palette hue
+    hue_label: np.ndarray    # uint8 HxW, palette hue regardless of saturation
+    hsv: np.ndarray          # uint8 HxWx3 (OpenCV: hue in degrees / 2)
+
+    def window(self, k: int, y0: int, y1: int, x0: int, x1: int,
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(soft mask of colour k, chroma 0..255, hue deg) over rows y0:y1, cols x0:x1."""
+        hsv = self.hsv[y0:y1, x0:x1].astype(np.float32)
+        soft = (self.hue_label[y0:y1, x0:x1] == k) & (hsv[..., 1] >= SOFT_SAT_MIN)
+        return soft, hsv[..., 1] * hsv[..., 2] / 255.0, hsv[..., 0] * 2.0
+
+
+def _hue_lut(colours: tuple[str, ...]) -> np.ndarray:
+    """256-entry lookup: OpenCV hue -> 1 + colour index, 0 when no colour is close enough."""
+    lut = np.zeros(256, dtype=np.uint8)
+    hues = np.arange(180) * 2.0
+    for k, name in enumerate(colours):
+        diff = np.abs((hues - nominal_hue_deg(name) + 180.0) % 360.0 - 180.0)
+        lut[:180][diff <= HUE_TOL_DEG] = k + 1
+    return lut
+
+
+_LUT_CACHE: dict[tuple[str, ...], np.ndarray] = {}
+
+
+def classify(image: np.ndarray, colours: tuple[str, ...]) -> ColourFrame:
+    """Label every pixel of an RGB uint8 frame with the palette colour its hue matches."""
+    lut = _LUT_CACHE.get(colours)
+    if lut is None:
+        lut = _LUT_CACHE.setdefault(colours, _hue_lut(colours))
+    hsv = cv2.cvtColor(image, cv2.COLOR_RGB2HSV)
+    hue_label = cv2.LUT(hsv[..., 0], lut)
+    hard = (hsv[..., 1] >= SAT_MIN) & (hsv[..., 2] >= VAL_MIN)
+    label = np.where(hard, hue_label, 0).astype(np.uint8)
+    return ColourFrame(colours, label, hue_label, hsv)
+
+
+def hue_distance_deg(hue_deg: np.ndarray | float, colour: str) -> np.ndarray:
+    """Absolute hue distance (deg) to a palette colour, wrapped."""
+    return np.abs((np.asarray(hue_deg) - nominal_hue_deg(colour) + 180.0) % 360.0 - 180.0)

@@ -1,0 +1,161 @@
+"""Openings from the range fan: which of the eight turns lead into free corridor.
+
+Rule (mirrors ``tamwg_mj.geometry.ideal_openings``): a direction is open when a robot-wide band
+along it (|lateral offset| < ROBOT_RADIUS, ahead of the robot's centre) holds no scan point
+closer than OPENING_DEPTH; its clearance is the nearest such point's distance along it.
+
+Convention for a misaligned robot: the maze's walls are axis-aligned, so the scan reveals the
+robot's heading offset from the maze axes. Turns are decided along the directions the robot
+will snap to - its heading rounded to the nearest 45 degrees, plus each multiple of 45 - and
+reported as those multiples (0 = along the snapped heading, +90 = its left, 180 = back). For
+an aligned robot this is exactly ``ideal_openings`` at the robot's pose. The forward clearance,
+by contrast, is measured along the robot's actual heading (what it will drive into now).
+
+Robustness: NaN, non-positive (-1 = no hit) and absurd readings are dropped, a circular median
+over a few neighbouring rays removes spikes, and a direction whose sector has too few valid
+rays is not reported open (unknown is not free).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from tamwg_mj.config.maze import ROBOT_RADIUS
+from tamwg_mj.geometry import OPENING_DEPTH, TURNS_DEG
+
+MIN_RANGE_M = 0.02
+MAX_RANGE_M = 20.0
+MEDIAN_HALF_WINDOW = 2      # rays either side in the median filter
+SECTOR_HALF_DEG = 8.0       # rays this close to a direction vouch for it
+SECTOR_MIN_VALID = 0.6      # fraction of those that must be valid
+ORIENTATION_REACH_M = 3.0  # far points are sparse; near walls decide the orientation
+PARTIAL_FRACTION = 0.02     # more invalid rays than this flags the scan as partial
+
+
+@dataclass(frozen=True)
+class OpeningScan:
+    """Openings decided from one scan."""
+
+    openings_deg: tuple[float, ...]
+    clearance_m: tuple[float, ...]
+    forward_clearance_m: float
+    axis_offset_deg: float          # robot heading minus the snapped heading
+    flags: tuple[str, ...] = ()
+
+
+def clean_scan(ranges: np.ndarray, angles_deg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Sorted angles (deg) and median-filtered ranges, NaN where a reading is unusable."""
+    r = np.asarray(ranges, dtype=float).ravel()
+    a = (np.asarray(angles_deg, dtype=float).ravel() + 180.0) % 360.0 - 180.0
+    order = np.argsort(a)
+    a, r = a[order], r[order]
+    r = np.where(np.isfinite(r) & (r > MIN_RANGE_M) & (r < MAX_RANGE_M), r, np.nan)
+    k = MEDIAN_HALF_WINDOW
+    stack = np.stack([np.roll(r, s) for s in range(-k, k + 1)])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)   # all-NaN windows stay NaN
+        med = np.nanmedian(stack, axis=0)
+    return a, np.where(np.isnan(r), np.nan, med)
+
+
+def axis_offset_deg(points: np.ndarray, weights: np.ndarray) -> float:
+    """The robot's heading offset from the nearest maze axis direction, in [-22.5, 22.5) deg.
+
+    Walls are axis-aligned: rotated by the right angle, scan points pile up on few x and y
+    values. The score is the sum of squared (length-weighted) histogram counts.
+    """
+    near = np.hypot(points[:, 0], points[:, 1]) < ORIENTATION_REACH_M
+    points, weights = points[near], weights[near]
+    if len(points) < 20:
+        return 0.0
+
+    def scores(omegas_deg: np.ndarray) -> np.ndarray:
+        om = np.radians(omegas_deg)[:, None]
+        c, s = np.cos(om), np.sin(om)
+        xr = points[:, 0] * c + points[:, 1] * s
+        yr = -points[:, 0] * s + points[:, 1] * c
+        bins = 0.02
+        reach = float(np.abs(points).max()) * 1.5 + bins
+        nb = int(2 * reach / bins) + 2
+        out = np.zeros(len(omegas_deg))
+        for coord in (xr, yr):
+            idx = np.clip(((coord + reach) / bins).astype(int), 0, nb - 1)
+            idx += np.arange(len(omegas_deg))[:, None] * nb
+            counts = np.bincount(idx.ravel(), np.broadcast_to(weights, idx.shape).ravel(),
+                                 minlength=nb * len(omegas_deg))
+            out += (counts.reshape(len(omegas_deg), nb) ** 2).sum(axis=1)
+        return out
+
+    coarse = np.arange(-45.0, 45.0, 2.0)
+    best = coarse[int(np.argmax(scores(coarse)))]
+    fine = best + np.arange(-2.0, 2.01, 0.2)
+    omega = float(fine[int(np.argmax(scores(fine)))])
+    # Walls appear at -offset (mod 90); snap to the nearest multiple of 45 degrees.
+    return float((-omega + 22.5) % 45.0 - 22.5)
+
+
+def band_clearance(points: np.ndarray, direction_rad: float,
+                   half_width: float = ROBOT_RADIUS) -> float:
+    """Distance along a direction to the nearest scan point inside the robot-wide band."""
+    ux, uy = math.cos(direction_rad), math.sin(direction_rad)
+    fwd = points[:, 0] * ux + points[:, 1] * uy
+    lat = -points[:, 0] * uy + points[:, 1] * ux
+    block = (fwd > 0) & (np.abs(lat) < half_width)
+    return float(fwd[block].min()) if block.any() else MAX_RANGE_M
+
+
+def _sector_valid(angles: np.ndarray, valid: np.ndarray, direction_deg: float) -> bool:
+    near = np.abs((angles - direction_deg + 180.0) % 360.0 - 180.0) <= SECTOR_HALF_DEG
+    return bool(near.any()) and float(valid[near].mean()) >= SECTOR_MIN_VALID
+
+
+def _forward(angles: np.ndarray, ranges: np.ndarray) -> float:
+    """Range straight ahead, interpolated between the nearest valid rays either side."""
+    ok = np.isfinite(ranges) & (np.abs(angles) <= 3.0)
+    if not ok.any():
+        return 0.0
+    a, r = angles[ok], ranges[ok]
+    if a.min() <= 0.0 <= a.max():
+        return float(np.interp(0.0, a, r))
+    return float(r[int(np.argmin(np.abs(a)))])
+
+
+def detect_openings(ranges: np.ndarray | None, angles_deg: np.ndarray | None,
+                    axis_offset: float | None = None) -> OpeningScan:
+    """Openings, their clearances and the forward clearance from one range fan.
+
+    ``axis_offset`` (deg, heading minus snapped heading) skips estimating it from the scan.
+    Never raises on bad data: an unusable scan gives no openings and the flag 'ranges_invalid'.
+    """
+    try:
+        r = np.asarray(ranges, dtype=float).ravel()
+        a_in = np.asarray(angles_deg, dtype=float).ravel()
+        if ranges is None or angles_deg is None or r.size == 0 or r.size != a_in.size \
+                or not np.isfinite(a_in).all():
+            raise ValueError("unusable scan")
+    except (TypeError, ValueError):
+        return OpeningScan((), (), 0.0, 0.0, ("ranges_invalid",))
+    angles, filt = clean_scan(r, a_in)
+    valid = np.isfinite(filt)
+    if valid.sum() < 3:
+        return OpeningScan((), (), 0.0, 0.0, ("ranges_invalid",))
+    flags = ("ranges_partial",) if (1.0 - valid.mean()) > PARTIAL_FRACTION else ()
+    rad = np.radians(angles[valid])
+    points = np.column_stack([filt[valid] * np.cos(rad), filt[valid] * np.sin(rad)])
+    offset = axis_offset_deg(points, filt[valid]) if axis_offset is None else float(axis_offset)
+    turns, clear = [], []
+    for turn in TURNS_DEG:
+        direction = turn - offset
+        if not _sector_valid(angles, valid, direction):
+            continue
+        c = band_clearance(points, math.radians(direction))
+        if c >= OPENING_DEPTH:
+            turns.append(180.0 if turn == -180.0 else float(turn))
+            clear.append(c)
+    order = np.argsort(turns)
+    return OpeningScan(tuple(turns[i] for i in order), tuple(clear[i] for i in order),
+                       _forward(angles, filt), offset, flags)
