@@ -54,13 +54,26 @@ def ray_distances(segments: np.ndarray, x: float | np.ndarray, y: float | np.nda
 
 def band_clearances(segments: np.ndarray, x: float, y: float, angles_rad: np.ndarray,
                     half_width: float = ROBOT_RADIUS) -> np.ndarray:
-    """Free distance along each angle for a band of the robot's width (three parallel rays)."""
+    """Free distance along each angle for a band of the robot's width.
+
+    Three parallel rays (centre and both edges) find the walls the band runs into; a wall
+    corner can still poke into the band between the rays, so wall end points lying inside the
+    band ahead count too.
+    """
     angles = np.asarray(angles_rad, dtype=float)
     offs = np.array([-half_width, 0.0, half_width])
     a = np.repeat(angles, 3)
     o = np.tile(offs, angles.size)
     d = ray_distances(segments, x - o * np.sin(a), y + o * np.cos(a), a)
-    return d.reshape(angles.size, 3).min(axis=1)
+    clear = d.reshape(angles.size, 3).min(axis=1)
+    px = np.concatenate([segments[:, 0], segments[:, 2]]) - x
+    py = np.concatenate([segments[:, 1], segments[:, 3]]) - y
+    ux, uy = np.cos(angles)[:, None], np.sin(angles)[:, None]
+    along = px[None, :] * ux + py[None, :] * uy
+    across = np.abs(py[None, :] * ux - px[None, :] * uy)
+    inside = (along > 0) & (across < half_width)
+    corner = np.where(inside, along, np.inf).min(axis=1)
+    return np.minimum(clear, corner)
 
 
 def ideal_openings(maze: MazeConfig, x: float, y: float, heading_deg: float,

@@ -12,9 +12,7 @@ from fixtures.perception import synth
 from fixtures.perception.make_fixtures import PLACES
 from perception.openings import detect_openings
 from tamwg_mj.config.maze import MazeConfig
-from tamwg_mj.config.maze import ROBOT_RADIUS
-from tamwg_mj.geometry import (OPENING_DEPTH, TURNS_DEG, band_clearances, ideal_openings,
-                               maze_segments, ray_distances)
+from tamwg_mj.geometry import ideal_openings, maze_segments, ray_distances
 
 MAZE = MazeConfig()
 SCANS = os.path.join(os.path.dirname(__file__), "fixtures", "perception", "scans.npz")
@@ -37,24 +35,8 @@ VARIANTS = list(_variants())
 
 
 def exact_openings(x: float, y: float, heading: float):
-    """``ideal_openings`` with the band made exact: its three rays miss a wall corner poking
-    into the band between them, so corners (segment ends) inside the band also block."""
-    segs = maze_segments(MAZE)
-    ends = np.concatenate([segs[:, :2], segs[:, 2:]]) - (x, y)
-    turns, clear = [], []
-    for turn in TURNS_DEG:
-        a = math.radians(heading + turn)
-        c = float(band_clearances(segs, x, y, np.array([a]))[0])
-        fwd = ends @ (math.cos(a), math.sin(a))
-        lat = ends @ (-math.sin(a), math.cos(a))
-        inside = (fwd > 0) & (np.abs(lat) < ROBOT_RADIUS)
-        if inside.any():
-            c = min(c, float(fwd[inside].min()))
-        if c >= OPENING_DEPTH:
-            turns.append(180.0 if turn == -180.0 else turn)
-            clear.append(c)
-    order = np.argsort(turns)
-    return tuple(float(turns[i]) for i in order), tuple(float(clear[i]) for i in order)
+    """The exact affordances: geometry.ideal_openings (its band also counts wall corners)."""
+    return ideal_openings(MAZE, x, y, heading)
 
 
 def _forward_truth(pose):
@@ -76,12 +58,10 @@ def test_openings_exact(name, pose, snapped, sigma, fans):
     assert scan.flags == ()
 
 
-def test_ideal_openings_misses_a_corner_inside_the_band():
-    # Documented discrepancy: 0.1 m off centre at the junction, the 135-degree band clips the
-    # corridor corner between ideal_openings' three rays; the exact band (and the detector)
-    # call it closed.
-    assert 135.0 in ideal_openings(MAZE, 0.1, 2.25, 90.0)[0]
-    assert 135.0 not in exact_openings(0.1, 2.25, 90.0)[0]
+def test_ideal_openings_sees_a_corner_inside_the_band():
+    # 0.1 m off centre at the junction the 135-degree band clips the corridor corner between
+    # the band's three rays: the wall end point inside the band closes that direction.
+    assert 135.0 not in ideal_openings(MAZE, 0.1, 2.25, 90.0)[0]
 
 
 def test_aligned_robot_matches_ideal_openings_at_its_heading():

@@ -1,0 +1,150 @@
+"""aggregate.json: the paper's headline figures over seeds, with 95% intervals, and the
+per-trial choice rates behind the learning curves.
+
+Phase roles come from the config, not from names: habituation is the food-free phase before
+the first phase with food; training is the first phase with food, testing the second. The
+"trained arm" is training's food arm (left in the paper), so ``testing_first3_left`` counts
+choices of the trained arm while the food has already moved.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Sequence
+
+from tamwg_mj.config.run import PhaseConfig
+from tamwg_mj.sweep.stats import T_METHOD, WILSON_METHOD, t_interval, wilson_interval
+
+FORMAT_VERSION = 1
+PAPER_HABITUATION_NODES = 7   # 3 base + 2 per arm [paper 4.1, figs 8-11]
+
+
+@dataclass(frozen=True)
+class SeedResult:
+    """One finished seed: its summary.json and trials.jsonl lines."""
+
+    seed: int
+    summary: dict[str, Any]
+    trials: list[dict[str, Any]]
+
+
+@dataclass(frozen=True)
+class Roles:
+    habituation: str | None
+    training: str | None
+    testing: str | None
+    trained_arm: str | None
+    testing_arm: str | None
+
+
+def phase_roles(phases: Sequence[PhaseConfig]) -> Roles:
+    food = [p for p in phases if p.food != "none"]
+    first_food = phases.index(food[0]) if food else len(phases)
+    hab = next((p.name for p in phases[:first_food] if p.food == "none"), None)
+    training = food[0] if food else None
+    testing = food[1] if len(food) > 1 else None
+    return Roles(hab, training and training.name, testing and testing.name,
+                 training and training.food, testing and testing.food)
+
+
+def read_seed(seed: int, folder: Path) -> SeedResult:
+    summary = json.loads((folder / "summary.json").read_text())
+    with (folder / "trials.jsonl").open() as fh:
+        trials = [json.loads(line) for line in fh if line.strip()]
+    return SeedResult(seed, summary, trials)
+
+
+def _phase(result: SeedResult, name: str | None) -> list[dict[str, Any]]:
+    return [t for t in result.trials if t["phase"] == name] if name else []
+
+
+def _frac(trials: list[dict[str, Any]], arm: str | None) -> float | None:
+    return sum(t["choice"] == arm for t in trials) / len(trials) if trials and arm else None
+
+
+def seed_metrics(result: SeedResult, roles: Roles) -> dict[str, Any]:
+    """The per-seed values the aggregate averages (None where the protocol has no such trials)."""
+    hab = result.summary["phases"].get(roles.habituation, {}) if roles.habituation else {}
+    training = _phase(result, roles.training)
+    testing = _phase(result, roles.testing)
+    late = [t for t in testing if 21 <= t["phase_trial"] <= 30]
+    return {
+        "habituation_wg_nodes": hab.get("wg_nodes_end"),
+        "habituation_trials": hab.get("trials"),
+        "training_last5_correct": _frac(training[-5:], roles.trained_arm),
+        "testing_first3_left": _frac(testing[:3], roles.trained_arm),
+        "testing_21_30_correct": _frac(late, roles.testing_arm),
+    }
+
+
+def _mean_stat(values: list[float | None]) -> dict[str, Any]:
+    present = [v for v in values if v is not None]
+    return {**t_interval(present), "method": T_METHOD, "values": values}
+
+
+def _curve(results: Sequence[SeedResult], phase: str | None, food_arm: str | None
+           ) -> dict[str, Any]:
+    """Per trial of a phase: the proportion of seeds choosing the food arm, and left."""
+    by_trial: dict[int, list[str]] = {}
+    for r in results:
+        for t in _phase(r, phase):
+            by_trial.setdefault(t["phase_trial"], []).append(t["choice"])
+    trials = sorted(by_trial)
+    out: dict[str, Any] = {"phase": phase, "food_arm": food_arm, "trial": trials}
+    for key, arm in (("chose_food", food_arm), ("chose_left", "left")):
+        stats = [wilson_interval(sum(c == arm for c in by_trial[k]), len(by_trial[k]))
+                 for k in trials]
+        out[key] = {"mean": [s["mean"] for s in stats],
+                    "ci95_lo": [s["ci95"][0] for s in stats],
+                    "ci95_hi": [s["ci95"][1] for s in stats],
+                    "n": [s["n"] for s in stats]}
+    return out
+
+
+def aggregate(results: Sequence[SeedResult], phases: Sequence[PhaseConfig], world: str,
+              failed: Sequence[int] = ()) -> dict[str, Any]:
+    """The aggregate of finished seeds (sorted by seed, so the order they finished in is moot)."""
+    results = sorted(results, key=lambda r: r.seed)
+    roles = phase_roles(phases)
+    per_seed = [seed_metrics(r, roles) for r in results]
+    col = {k: [m[k] for m in per_seed] for k in (per_seed[0] if per_seed else {})}
+    nodes = [v for v in col.get("habituation_wg_nodes", []) if v is not None]
+    seven = wilson_interval(sum(v == PAPER_HABITUATION_NODES for v in nodes), len(nodes))
+    out: dict[str, Any] = {
+        "format_version": FORMAT_VERSION,
+        "world": world,
+        "seeds": [r.seed for r in results],
+        "failed_seeds": sorted(failed),
+        "phases": {"habituation": roles.habituation, "training": roles.training,
+                   "testing": roles.testing, "trained_arm": roles.trained_arm,
+                   "testing_arm": roles.testing_arm},
+        "habituation_wg_nodes": col.get("habituation_wg_nodes", []),
+        "habituation_wg_nodes_stats": _mean_stat(col.get("habituation_wg_nodes", [])),
+        "habituation_trials": col.get("habituation_trials", []),
+        "habituation_7_nodes_rate": {**seven, "method": WILSON_METHOD},
+    }
+    for key in ("training_last5_correct", "testing_first3_left", "testing_21_30_correct"):
+        out[key] = _mean_stat(col.get(key, []))
+    out["phase_correct_rate"] = {
+        p.name: _mean_stat([r.summary["phases"][p.name]["correct_rate"] for r in results])
+        for p in phases if p.food != "none"}
+    out["trials_to_criterion"] = {
+        p.name: [r.summary["phases"][p.name]["trials_to_criterion"] for r in results]
+        for p in phases if p.food != "none"}
+    out["curves"] = {
+        "method": WILSON_METHOD,
+        "training": _curve(results, roles.training, roles.trained_arm),
+        "testing": _curve(results, roles.testing, roles.testing_arm),
+    }
+    out["definitions"] = {
+        "habituation_7_nodes_rate": "fraction of seeds whose world graph has 7 nodes at the "
+                                    "end of habituation (the paper's map)",
+        "training_last5_correct": "fraction of the last 5 training trials choosing the food arm",
+        "testing_first3_left": "fraction of the first 3 testing trials choosing the trained "
+                               "(training food) arm",
+        "testing_21_30_correct": "fraction of testing trials 21-30 choosing the testing food arm",
+        "choice": "the first arm entered; a trial that enters no arm counts as neither",
+    }
+    return out

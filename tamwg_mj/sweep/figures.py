@@ -1,0 +1,124 @@
+"""The sweep's figures: learning curves over seeds, and the world graph after habituation."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any, Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")      # files only; never a display
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.patches import Circle, FancyArrowPatch  # noqa: E402
+
+from tamwg_mj.config.maze import COLOURS, MazeConfig  # noqa: E402
+from tamwg_mj.geometry import maze_segments  # noqa: E402
+
+CURVES_PNG = "learning_curves.png"
+GRAPH_PNG = "world_graph_habituation.png"
+
+
+def learning_curves(agg: dict[str, Any], path: Path) -> Path:
+    """Per-trial proportion of seeds choosing the food arm (band: Wilson 95%), and left."""
+    tr, te = agg["curves"]["training"], agg["curves"]["testing"]
+    n_tr = len(tr["trial"])
+    fig, ax = plt.subplots(figsize=(9, 4.6), dpi=120)
+    for curve, offset, colour in ((tr, 0, "tab:blue"), (te, n_tr, "tab:blue")):
+        if not curve["trial"]:
+            continue
+        x = [offset + k for k in curve["trial"]]
+        food = curve["chose_food"]
+        ax.fill_between(x, food["ci95_lo"], food["ci95_hi"], color=colour, alpha=0.2, lw=0,
+                        label="95% CI (Wilson)" if offset == 0 else None)
+        ax.plot(x, food["mean"], "-o", color=colour, ms=3.5, lw=1.8,
+                label="chose the food arm" if offset == 0 else None)
+        ax.plot(x, curve["chose_left"]["mean"], "--", color="tab:orange", lw=1.2,
+                label="chose left" if offset == 0 else None)
+    total = n_tr + len(te["trial"])
+    if te["trial"]:
+        ax.axvline(n_tr + 0.5, color="k", lw=1.2)
+        ax.axvspan(n_tr + 0.5, total + 0.5, color="0.93", zorder=0)
+    ax.axhline(0.5, color="0.5", lw=0.8, ls=":")
+    ax.text(0.8, 1.07, f"training: food {tr['food_arm']}", fontsize=10, va="center")
+    if te["trial"]:
+        ax.text(n_tr + 1.3, 1.07, f"testing: food {te['food_arm']}", fontsize=10, va="center")
+    # Ticks show each phase's own trial numbers (the metrics say "testing trials 21-30").
+    ticks = [(k, k) for k in tr["trial"] if k == 1 or k % 5 == 0]
+    ticks += [(n_tr + k, k) for k in te["trial"] if k % 5 == 0]   # its 1 would crowd the 15
+    ax.set_xticks([t for t, _ in ticks], [str(k) for _, k in ticks])
+    ax.set_xlim(0.5, total + 0.5)
+    ax.set_ylim(-0.03, 1.13)
+    return _finish(fig, ax, path, "trial within phase", "proportion of seeds",
+                   f"T-maze learning curves ({agg['world']} world, {len(agg['seeds'])} seeds)")
+
+
+def _draw_maze(ax: Any, maze: MazeConfig) -> None:
+    for x0, y0, x1, y1 in maze_segments(maze):
+        ax.plot([x0, x1], [y0, y1], color="0.2", lw=3, solid_capstyle="round", zorder=1)
+    for post in maze.posts:
+        ax.add_patch(Circle((post.x, post.y), post.radius, color=COLOURS[post.colour],
+                            ec="k", zorder=2))
+        ax.annotate(post.name.replace("_", " "), (post.x, post.y - post.radius - 0.05),
+                    ha="center", va="top", fontsize=8)
+    # Big markers under the nodes: a node often sits right on the start or a food place.
+    for arm in ("left", "right"):
+        fx, fy = maze.food_position(arm)
+        ax.plot(fx, fy, marker="*", ms=30, color="tab:green", mec="k", mew=0.6, zorder=2)
+    sx, sy, _ = maze.start
+    ax.plot(sx, sy, marker="^", ms=24, color="0.65", mec="k", zorder=2)
+
+
+def world_graph(graph: dict[str, Any], maze: MazeConfig, path: Path, *, seed: int,
+                others: Sequence[dict[str, Any]] = ()) -> Path:
+    """One seed's graph (nodes at their mean odometric position, arcs as arrows) on the maze;
+    ``others``: further seeds' graphs, drawn as faint node positions."""
+    fig, ax = plt.subplots(figsize=(8, 6.4), dpi=120)
+    _draw_maze(ax, maze)
+    faint = [n["position"] for g in others for n in g["nodes"]]
+    if faint:
+        # Rings larger than a node, so they show even where every seed agrees.
+        ax.scatter([p[0] for p in faint], [p[1] for p in faint], s=420, fc="none",
+                   ec="tab:purple", lw=2.0, alpha=0.2, zorder=3,
+                   label=f"nodes of all {len(others)} seeds")
+    pos = {n["id"]: tuple(n["position"]) for n in graph["nodes"]}
+    for n in graph["nodes"]:
+        for arc in n["arcs"]:
+            if arc["target"] not in pos:
+                continue
+            ax.add_patch(FancyArrowPatch(pos[n["id"]], pos[arc["target"]],
+                                         connectionstyle="arc3,rad=0.25", arrowstyle="-|>",
+                                         mutation_scale=13, color="tab:red", lw=1.3,
+                                         shrinkA=9, shrinkB=9, zorder=4))
+    for nid, (x, y) in pos.items():
+        ax.add_patch(Circle((x, y), 0.065, fc="white", ec="k", lw=1.4, zorder=5))
+        ax.text(x, y, str(nid), ha="center", va="center", fontsize=8, zorder=6)
+    ax.plot([], [], "o", mfc="white", mec="k", label=f"node of seed {seed} (id)")
+    ax.plot([], [], color="tab:red", marker=">", label="arc (direction moved)")
+    ax.plot([], [], "*", color="tab:green", mec="k", ms=12, label="food places")
+    ax.plot([], [], "^", color="0.65", mec="k", ms=9, label="start")
+    ax.set_aspect("equal")
+    xs = [p.x for p in maze.posts] + [-maze.arm_end_x, maze.arm_end_x]
+    ys = [p.y for p in maze.posts] + [0.0, maze.base_length + maze.corridor_width]
+    ax.set_xlim(min(xs) - 0.35, max(xs) + 0.35)
+    ax.set_ylim(min(ys) - 0.35, max(ys) + 0.35)
+    return _finish(fig, ax, path, "x (m, east)", "y (m, north)",
+                   f"World graph at the end of habituation: seed {seed}, "
+                   f"{graph['n_nodes']} nodes", legend_size=8)
+
+
+def _finish(fig: Any, ax: Any, path: Path, xlabel: str, ylabel: str, title: str,
+            legend_size: int = 9) -> Path:
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend(loc="lower left", fontsize=legend_size, framealpha=0.9)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def read_graph(path: Path) -> dict[str, Any] | None:
+    return json.loads(path.read_text()) if path.is_file() else None

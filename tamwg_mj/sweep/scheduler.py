@@ -1,0 +1,119 @@
+"""Seeds -> worker processes, at most ``jobs`` at a time.
+
+Each seed runs in a fresh interpreter (``python -m tamwg_mj.sweep.worker``), so seeds share no
+state and the results do not depend on how many run at once. Results travel as the files the
+worker writes; only the exit code crosses the process boundary.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+import tamwg_mj
+from tamwg_mj.errors import UserError
+from tamwg_mj.sweep.worker import THREAD_ENV
+
+LOG_FILE = "worker.log"
+_ITEM = re.compile(r"^(\d+)(?:-(\d+))?$")
+
+
+def parse_seeds(text: str) -> list[int]:
+    """'0-19', '3', '0-4,10,12-13' -> sorted unique seeds."""
+    seeds: set[int] = set()
+    for item in text.split(","):
+        m = _ITEM.match(item.strip())
+        if not m:
+            raise UserError(f"--seeds '{text}': expected A-B, N or a comma list of them "
+                            "(e.g. 0-19 or 0-4,10), with seeds >= 0")
+        lo = int(m.group(1))
+        hi = int(m.group(2)) if m.group(2) is not None else lo
+        if hi < lo:
+            raise UserError(f"--seeds '{text}': range {lo}-{hi} runs backwards; write {hi}-{lo}")
+        seeds.update(range(lo, hi + 1))
+    return sorted(seeds)
+
+
+def seed_dir(out: Path, seed: int) -> Path:
+    return out / f"seed-{seed:03d}"
+
+
+@dataclass(frozen=True)
+class SeedOutcome:
+    seed: int
+    returncode: int
+    wall_time_s: float
+    folder: Path
+
+    @property
+    def ok(self) -> bool:
+        return self.returncode == 0
+
+    def log_tail(self, lines: int = 5) -> str:
+        try:
+            text = (self.folder / LOG_FILE).read_text().strip().splitlines()
+        except OSError:
+            return ""
+        return "\n".join(text[-lines:])
+
+
+def worker_env() -> dict[str, str]:
+    env = dict(os.environ, **THREAD_ENV)
+    # The child must import this very package, wherever the parent was started from.
+    root = str(Path(tamwg_mj.__file__).resolve().parents[1])
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (root, env.get("PYTHONPATH")) if p)
+    return env
+
+
+def _start(seed: int, out: Path, config: Path | None, world: str | None,
+           env: dict[str, str]) -> subprocess.Popen:
+    folder = seed_dir(out, seed)
+    if folder.exists():
+        shutil.rmtree(folder)       # --force: no stale files from an earlier sweep
+    folder.mkdir(parents=True)
+    cmd = [sys.executable, "-m", "tamwg_mj.sweep.worker", "--seed", str(seed),
+           "--out", str(folder)]
+    if config is not None:
+        cmd += ["--config", str(Path(config).resolve())]
+    if world is not None:
+        cmd += ["--world", world]
+    with (folder / LOG_FILE).open("w") as log:
+        return subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env,
+                                stdin=subprocess.DEVNULL)
+
+
+def run_seeds(seeds: list[int], jobs: int, out: Path, *, config: Path | None = None,
+              world: str | None = None,
+              on_done: Callable[[SeedOutcome], None] | None = None) -> list[SeedOutcome]:
+    """Run every seed; returns their outcomes in seed order."""
+    env = worker_env()
+    pending = list(seeds)
+    running: dict[int, tuple[subprocess.Popen, float]] = {}
+    done: list[SeedOutcome] = []
+    try:
+        while pending or running:
+            while pending and len(running) < max(jobs, 1):
+                seed = pending.pop(0)
+                running[seed] = (_start(seed, out, config, world, env), time.perf_counter())
+            for seed, (proc, t0) in list(running.items()):
+                if proc.poll() is None:
+                    continue
+                del running[seed]
+                outcome = SeedOutcome(seed, proc.returncode, time.perf_counter() - t0,
+                                      seed_dir(out, seed))
+                done.append(outcome)
+                if on_done is not None:
+                    on_done(outcome)
+            time.sleep(0.05)
+    finally:
+        for proc, _ in running.values():      # interrupted: do not leave orphans
+            proc.terminate()
+            proc.wait()
+    return sorted(done, key=lambda o: o.seed)

@@ -1,0 +1,59 @@
+"""Confidence intervals without scipy (not a declared dependency).
+
+Means of per-seed values use the Student t interval; proportions of 0/1 outcomes (one per
+seed) use the Wilson score interval, which stays honest at 0 and 1 where a t interval
+collapses to zero width.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Sequence
+
+# Two-sided 95% Student t quantiles t(0.975, df) for df = 1..30.
+_T975 = (12.7062, 4.3027, 3.1824, 2.7764, 2.5706, 2.4469, 2.3646, 2.3060, 2.2622, 2.2281,
+         2.2010, 2.1788, 2.1604, 2.1448, 2.1314, 2.1199, 2.1098, 2.1009, 2.0930, 2.0860,
+         2.0796, 2.0739, 2.0687, 2.0639, 2.0595, 2.0555, 2.0518, 2.0484, 2.0452, 2.0423)
+Z975 = 1.959964
+
+T_METHOD = "student-t 95% interval of the mean over seeds"
+WILSON_METHOD = "wilson score 95% interval of a proportion over seeds"
+
+
+def t975(df: int) -> float:
+    """t(0.975, df); beyond the table, linear in 1/df towards the normal quantile (error < 1e-3)."""
+    if df < 1:
+        raise ValueError(f"degrees of freedom must be >= 1, got {df}")
+    if df <= len(_T975):
+        return _T975[df - 1]
+    last = len(_T975)
+    return Z975 + (_T975[-1] - Z975) * last / df
+
+
+def _r(x: float | None) -> float | None:
+    return None if x is None else round(x, 6)
+
+
+def t_interval(values: Sequence[float]) -> dict[str, Any]:
+    """Mean and 95% t interval; ci95 is [None, None] with fewer than two values."""
+    n = len(values)
+    if n == 0:
+        return {"mean": None, "ci95": [None, None], "n": 0}
+    mean = sum(values) / n
+    if n == 1:
+        return {"mean": _r(mean), "ci95": [None, None], "n": 1}
+    sd = math.sqrt(sum((v - mean) ** 2 for v in values) / (n - 1))
+    half = t975(n - 1) * sd / math.sqrt(n)
+    return {"mean": _r(mean), "ci95": [_r(mean - half), _r(mean + half)], "n": n}
+
+
+def wilson_interval(successes: int, n: int) -> dict[str, Any]:
+    """Proportion and its 95% Wilson score interval."""
+    if n == 0:
+        return {"mean": None, "ci95": [None, None], "n": 0}
+    p = successes / n
+    z2 = Z975 ** 2
+    centre = (p + z2 / (2 * n)) / (1 + z2 / n)
+    half = Z975 * math.sqrt(p * (1 - p) / n + z2 / (4 * n * n)) / (1 + z2 / n)
+    return {"mean": _r(p), "ci95": [_r(max(0.0, centre - half)), _r(min(1.0, centre + half))],
+            "n": n}

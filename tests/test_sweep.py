@@ -1,0 +1,197 @@
+"""tamwg sweep: seeds parsing, interval maths, the aggregate, and a short 2-seed sweep."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from tamwg_mj.cli import main as cli_main
+from tamwg_mj.config.run import PhaseConfig
+from tamwg_mj.errors import UserError
+from tamwg_mj.sweep import scheduler
+from tamwg_mj.sweep.aggregate import SeedResult, aggregate, phase_roles
+from tamwg_mj.sweep.stats import t975, t_interval, wilson_interval
+
+SHORT = """
+[[phase]]
+name = "habituation"
+trials = 2
+food = "none"
+until_both_arms = true
+
+[[phase]]
+name = "training"
+trials = 3
+food = "left"
+
+[[phase]]
+name = "testing"
+trials = 3
+food = "right"
+"""
+
+
+# --- seeds ----------------------------------------------------------------------------------
+@pytest.mark.parametrize("text, seeds", [
+    ("0-3", [0, 1, 2, 3]), ("7", [7]), ("4-4", [4]), ("0-2,7, 1", [0, 1, 2, 7]),
+    ("10-12,3", [3, 10, 11, 12]),
+])
+def test_parse_seeds(text, seeds):
+    assert scheduler.parse_seeds(text) == seeds
+
+
+@pytest.mark.parametrize("text", ["", "a", "3-1", "1-", "-1", "0-19x", "1,,2", "0..3"])
+def test_parse_seeds_rejects(text):
+    with pytest.raises(UserError):
+        scheduler.parse_seeds(text)
+
+
+def test_bad_seeds_is_a_one_line_user_error(tmp_path, capsys):
+    assert cli_main(["sweep", "--seeds", "5-2", "--out", str(tmp_path / "s")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("tamwg: error: --seeds '5-2'") and "\n" not in err
+    assert not (tmp_path / "s").exists()
+
+
+# --- intervals ------------------------------------------------------------------------------
+def test_t_interval_by_hand():
+    # mean 0.75, sd 0.5, n 4: half-width t(0.975, 3) * 0.5 / 2 = 3.1824 * 0.25
+    out = t_interval([0.0, 1.0, 1.0, 1.0])
+    assert out["mean"] == 0.75 and out["n"] == 4
+    assert out["ci95"] == pytest.approx([0.75 - 0.7956, 0.75 + 0.7956], abs=1e-6)
+    assert t_interval([0.4])["ci95"] == [None, None]
+    assert t_interval([])["mean"] is None
+    assert t_interval([1.0, 1.0, 1.0])["ci95"] == [1.0, 1.0]
+
+
+def test_t_quantiles_match_scipy():
+    stats = pytest.importorskip("scipy.stats")
+    for df in (1, 2, 5, 19, 30, 31, 45, 80, 200):
+        assert t975(df) == pytest.approx(stats.t.ppf(0.975, df), abs=1e-3)
+
+
+def test_wilson_by_hand():
+    # 19 of 20: p = 0.95, z = 1.96; centre (p + z^2/2n) / (1 + z^2/n), standard table value.
+    out = wilson_interval(19, 20)
+    assert out["mean"] == 0.95
+    assert out["ci95"] == pytest.approx([0.7639, 0.9911], abs=1e-4)
+    lo, hi = wilson_interval(0, 10)["ci95"]
+    assert lo == 0.0 and hi == pytest.approx(0.2775, abs=1e-4)
+
+
+# --- aggregate ------------------------------------------------------------------------------
+PHASES = (PhaseConfig("hab", 4, "none", until_both_arms=True), PhaseConfig("train", 6, "left"),
+          PhaseConfig("test", 30, "right"))
+
+
+def _seed(seed: int, hab_nodes: int, train: str, test: str) -> SeedResult:
+    """A synthetic seed: choices as strings of L/R/N, one letter per trial."""
+    arm = {"L": "left", "R": "right", "N": "none"}
+    trials = [{"phase": "hab", "phase_trial": 1, "choice": "left"}]
+    trials += [{"phase": "train", "phase_trial": k + 1, "choice": arm[c]}
+               for k, c in enumerate(train)]
+    trials += [{"phase": "test", "phase_trial": k + 1, "choice": arm[c]}
+               for k, c in enumerate(test)]
+
+    def rate(s: str, food: str) -> float:
+        return s.count(food) / len(s)
+    summary = {"phases": {
+        "hab": {"wg_nodes_end": hab_nodes, "trials": 1, "correct_rate": None,
+                "trials_to_criterion": None},
+        "train": {"correct_rate": rate(train, "L"), "trials_to_criterion": 2},
+        "test": {"correct_rate": rate(test, "R"), "trials_to_criterion": None}}}
+    return SeedResult(seed, summary, trials)
+
+
+def test_phase_roles_follow_food_not_names():
+    roles = phase_roles(PHASES)
+    assert (roles.habituation, roles.training, roles.testing) == ("hab", "train", "test")
+    assert (roles.trained_arm, roles.testing_arm) == ("left", "right")
+
+
+def test_aggregate_by_hand():
+    a = _seed(0, 7, "RLLLLL", "LLLR" + "L" * 16 + "RRRRRRRRRR")    # 21-30 all right
+    b = _seed(1, 6, "RRLLLN", "LRR" + "R" * 17 + "RRRRRLLLLL")     # 21-30: 5 right
+    c = _seed(2, 7, "LLLLLL", "LLL" + "R" * 17 + "RRRRRRRRLN")     # 21-30: 8 right
+    agg = aggregate([c, a, b], PHASES, "kinematic")                # order must not matter
+    assert agg["seeds"] == [0, 1, 2]
+    assert agg["habituation_wg_nodes"] == [7, 6, 7]
+    assert agg["habituation_7_nodes_rate"]["mean"] == pytest.approx(2 / 3, abs=1e-6)
+    # last 5 training trials choosing left: a 5/5, b 3/5 (R, L, L, L, N), c 5/5
+    last5 = agg["training_last5_correct"]
+    assert last5["values"] == [1.0, 0.6, 1.0]
+    m, sd = 13 / 15, math.sqrt(((1 - 13 / 15) ** 2 * 2 + (0.6 - 13 / 15) ** 2) / 2)
+    half = 4.3027 * sd / math.sqrt(3)
+    assert last5["mean"] == pytest.approx(m, abs=1e-6)
+    assert last5["ci95"] == pytest.approx([m - half, m + half], abs=1e-5)
+    assert agg["testing_first3_left"]["values"] == [1.0, pytest.approx(1 / 3), 1.0]
+    assert agg["testing_21_30_correct"]["values"] == [1.0, 0.5, 0.8]
+    assert agg["testing_21_30_correct"]["mean"] == pytest.approx(2.3 / 3, abs=1e-6)
+    # learning curve, training trial 1: a R, b R, c L -> 1/3 chose the food arm (left)
+    tr = agg["curves"]["training"]
+    assert tr["trial"] == [1, 2, 3, 4, 5, 6]
+    assert tr["chose_food"]["mean"][0] == pytest.approx(1 / 3, abs=1e-6)
+    assert tr["chose_food"]["n"][0] == 3
+    te = agg["curves"]["testing"]
+    assert te["food_arm"] == "right" and len(te["trial"]) == 30
+    assert te["chose_food"]["mean"][29] == pytest.approx(1 / 3, abs=1e-6)   # R, L, N
+    assert te["chose_left"]["mean"][29] == pytest.approx(1 / 3, abs=1e-6)
+
+
+def test_aggregate_without_late_testing_trials():
+    agg = aggregate([_seed(0, 7, "LLLLLL", "LLR")], PHASES, "kinematic")
+    assert agg["testing_21_30_correct"]["n"] == 0
+    assert agg["testing_21_30_correct"]["mean"] is None
+
+
+# --- end to end -----------------------------------------------------------------------------
+def _sweep(tmp_path, write_toml, jobs: int, *extra: str) -> dict:
+    cfg = write_toml(SHORT, "short.toml")
+    out = tmp_path / f"jobs{jobs}"
+    rc = cli_main(["sweep", "--seeds", "0-1", "--jobs", str(jobs), "--world", "kinematic",
+                   "--config", str(cfg), "--out", str(out), *extra])
+    assert rc == 0
+    agg = json.loads((out / "aggregate.json").read_text())
+    agg.pop("timing")
+    return agg
+
+
+@pytest.mark.slow
+def test_sweep_same_whatever_jobs(tmp_path, write_toml, capsys):
+    figs = tmp_path / "figs"
+    one = _sweep(tmp_path, write_toml, 1, "--figures-to", str(figs))
+    two = _sweep(tmp_path, write_toml, 2)
+    assert one == two
+    assert one["seeds"] == [0, 1] and one["world"] == "kinematic"
+    assert len(one["curves"]["training"]["trial"]) == 3
+    err = capsys.readouterr().err
+    assert "seed 0 done" in err and "seed 1 done" in err
+    for folder in (tmp_path / "jobs1", tmp_path / "jobs2"):
+        for seed in ("seed-000", "seed-001"):
+            graph = json.loads((folder / seed / "graph_habituation.json").read_text())
+            assert graph["n_nodes"] == one["habituation_wg_nodes"][int(seed[-1])]
+            assert all({"id", "position", "arcs"} <= set(n) for n in graph["nodes"])
+    for name in ("learning_curves.png", "world_graph_habituation.png"):
+        for folder in (tmp_path / "jobs1", figs):
+            png = (folder / name).read_bytes()
+            assert png.startswith(b"\x89PNG") and len(png) > 10_000
+
+
+@pytest.mark.slow
+def test_failing_seed_is_reported_and_exits_nonzero(tmp_path, write_toml, monkeypatch, capsys):
+    start = scheduler._start
+
+    def broken_for_seed_1(seed, out, config, world, env):
+        return start(seed, out, tmp_path / "missing.toml" if seed == 1 else config, world, env)
+    monkeypatch.setattr(scheduler, "_start", broken_for_seed_1)
+    cfg = write_toml(SHORT, "short.toml")
+    out = tmp_path / "sweep"
+    rc = cli_main(["sweep", "--seeds", "0-1", "--jobs", "2", "--world", "kinematic",
+                   "--config", str(cfg), "--out", str(out)])
+    assert rc == 1
+    err = capsys.readouterr().err
+    assert "seed 1 FAILED" in err and "missing.toml" in err
+    agg = json.loads((out / "aggregate.json").read_text())
+    assert agg["seeds"] == [0] and agg["failed_seeds"] == [1]
