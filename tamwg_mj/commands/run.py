@@ -28,6 +28,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_run_arguments(p)
     p.add_argument("--out", type=Path, default=Path("runs/latest"), help="run folder")
     p.add_argument("--force", action="store_true", help="overwrite an existing run folder")
+    p.add_argument("--resume", type=Path, metavar="DIR",
+                   help="continue the run in DIR (killed or interrupted) from its last trial")
     p.add_argument("--record", type=Path, help="write a rerun recording (.rrd) of the run")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=main)
@@ -55,10 +57,16 @@ def prepare_out_dir(out: Path, force: bool) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    from tamwg_mj.runner.experiment import run_experiment
+    from tamwg_mj.runner.experiment import resume_config, run_experiment
 
-    cfg = config_from_args(args)
-    prepare_out_dir(args.out, args.force)
+    if args.resume is not None:
+        if args.config or args.seed is not None or args.world or args.force:
+            raise UserError("--resume takes the config, seed and world from the run folder; "
+                            "drop --config/--seed/--world/--force")
+        cfg, args.out = resume_config(args.resume), args.resume
+    else:
+        cfg = config_from_args(args)
+        prepare_out_dir(args.out, args.force)
     progress = None if args.quiet else Progress(cfg, sys.stderr)
     recorder = None
     if args.record is not None:
@@ -69,7 +77,8 @@ def main(args: argparse.Namespace) -> int:
             cfg, args.out,
             on_trial=_chain(progress and progress.trial, recorder and recorder.trial),
             on_step=recorder.step if recorder else None,
-            on_phase=_chain(progress and progress.phase, recorder and recorder.phase))
+            on_phase=_chain(progress and progress.phase, recorder and recorder.phase),
+            resume=args.resume is not None)
     finally:
         if progress:
             progress.close()

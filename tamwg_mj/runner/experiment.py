@@ -1,25 +1,34 @@
 """The experiment: the protocol's phases and trials, and the run's outputs.
 
-Outputs in the run folder: ``trials.jsonl`` (one line per trial, written as the trial ends)
-and ``summary.json`` (per phase and totals, the full config and package versions).
+Outputs in the run folder: ``config.toml`` (the full config, so the run can be resumed),
+``trials.jsonl`` (one line per trial, written as the trial ends), a checkpoint after every
+trial (runner/checkpoint.py) and ``summary.json`` (per phase and totals, the full config and
+package versions) at the end.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import json
+import os
 import time
 from pathlib import Path
 from typing import Callable
 
+from tamwg_mj.config.dump import to_toml
 from tamwg_mj.config.loader import to_dict
-from tamwg_mj.config.run import RunConfig
+from tamwg_mj.config.run import RunConfig, load_run_config
+from tamwg_mj.errors import UserError
 from tamwg_mj.model.agent import TamWgAgent
+from tamwg_mj.model.state_io import atomic_write_bytes
+from tamwg_mj.runner.checkpoint import RunState, read_checkpoint, write_checkpoint
 from tamwg_mj.runner.summary import summarise
 from tamwg_mj.runner.trial import StepHook, TrialRecord, run_trial
 from tamwg_mj.worlds.base import TrialWorld
 
 TrialHook = Callable[[TrialRecord], None]
+CONFIG_FILE = "config.toml"
+TRIALS_FILE = "trials.jsonl"
 
 
 def make_world(cfg: RunConfig) -> TrialWorld:
@@ -31,42 +40,81 @@ def make_world(cfg: RunConfig) -> TrialWorld:
     return PhysicsWorld(cfg)
 
 
+def resume_config(run_dir: Path) -> RunConfig:
+    """The config a run folder was started with."""
+    path = run_dir / CONFIG_FILE
+    if not path.is_file():
+        raise UserError(f"'{run_dir}' is not a run folder ({CONFIG_FILE} missing): give the "
+                        "--out folder of the run to resume")
+    return load_run_config(path)
+
+
+def _read_trials(path: Path, keep: int) -> list[TrialRecord]:
+    """The first ``keep`` trial records of trials.jsonl (later lines are a cut-off trial)."""
+    lines = path.read_text().splitlines() if path.exists() else []
+    if len(lines) < keep:
+        raise UserError(f"'{path}' has {len(lines)} trials but the checkpoint counts {keep}: "
+                        "the run folder was changed by hand; start it again with --force")
+    return [TrialRecord(**json.loads(line)) for line in lines[:keep]]
+
+
+def _line(rec: TrialRecord) -> str:
+    return json.dumps(dataclasses.asdict(rec), sort_keys=True) + "\n"
+
+
 def run_experiment(cfg: RunConfig, out_dir: Path, *, world: TrialWorld | None = None,
                    on_trial: TrialHook | None = None, on_step: StepHook | None = None,
-                   on_phase: Callable[[str], None] | None = None) -> dict:
-    """Run the whole protocol; returns the summary (also written to ``summary.json``)."""
+                   on_phase: Callable[[str], None] | None = None,
+                   resume: bool = False) -> dict:
+    """Run the whole protocol (or the rest of it, with ``resume``); returns the summary."""
     out_dir.mkdir(parents=True, exist_ok=True)
     wall0 = time.perf_counter()
     agent = TamWgAgent(cfg.model, cfg.maze, cfg.seed)
+    trials_path = out_dir / TRIALS_FILE
+    if resume:
+        state = read_checkpoint(out_dir, agent)
+        records = _read_trials(trials_path, state.trials_done)
+        atomic_write_bytes(trials_path, "".join(_line(r) for r in records).encode())
+    else:
+        state, records = RunState(), []
+        atomic_write_bytes(out_dir / CONFIG_FILE, to_toml(cfg, "tamwg-mj run config").encode())
+        trials_path.write_text("")
     own_world = world is None
     world = make_world(cfg) if world is None else world
-    records: list[TrialRecord] = []
-    phase_nodes: dict[str, int] = {}
-    trial_no = 0
     try:
-        with (out_dir / "trials.jsonl").open("w") as fh:
-            for phase in cfg.phase:
+        with trials_path.open("a") as fh:
+            while state.phase_index < len(cfg.phase):
+                phase = cfg.phase[state.phase_index]
                 if on_phase is not None:
                     on_phase(phase.name)
-                arms: set[str] = set()
-                for k in range(1, phase.trials + 1):
-                    trial_no += 1
-                    rec = run_trial(world, agent, cfg.maze, phase, cfg.trial,
-                                    phase_trial=k, trial=trial_no, on_step=on_step)
+                while True:
+                    k = state.phase_trial + 1
+                    rec = run_trial(world, agent, cfg.maze, phase, cfg.trial, phase_trial=k,
+                                    trial=state.trials_done + 1, on_step=on_step)
                     records.append(rec)
-                    fh.write(json.dumps(dataclasses.asdict(rec), sort_keys=True) + "\n")
+                    fh.write(_line(rec))
                     fh.flush()
+                    os.fsync(fh.fileno())
+                    state.phase_trial, state.trials_done = k, state.trials_done + 1
+                    if rec.choice != "none" and rec.choice not in state.arms_seen:
+                        state.arms_seen.append(rec.choice)
+                    both = {"left", "right"} <= set(state.arms_seen)
+                    phase_over = k >= phase.trials or (phase.until_both_arms and both)
+                    if phase_over:
+                        state.phase_nodes[phase.name] = agent.WorldGraphL.n_nodes
+                        state.phase_index += 1
+                        state.phase_trial, state.arms_seen = 0, []
+                    state.finished = state.phase_index >= len(cfg.phase)
+                    write_checkpoint(out_dir, agent, state)
                     if on_trial is not None:
                         on_trial(rec)
-                    if rec.choice != "none":
-                        arms.add(rec.choice)
-                    if phase.until_both_arms and arms >= {"left", "right"}:
+                    if phase_over:
                         break
-                phase_nodes[phase.name] = agent.WorldGraphL.n_nodes
     finally:
         if own_world:
             world.close()
-    summary = summarise(records, cfg, phase_nodes, wall_time_s=time.perf_counter() - wall0,
-                        config=to_dict(cfg))
-    (out_dir / "summary.json").write_text(json.dumps(summary, indent=2, sort_keys=True) + "\n")
+    summary = summarise(records, cfg, state.phase_nodes,
+                        wall_time_s=time.perf_counter() - wall0, config=to_dict(cfg))
+    atomic_write_bytes(out_dir / "summary.json",
+                       (json.dumps(summary, indent=2, sort_keys=True) + "\n").encode())
     return summary

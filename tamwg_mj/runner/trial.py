@@ -49,7 +49,7 @@ def run_trial(world: TrialWorld, agent: TamWgAgent, maze: MazeConfig, phase: Pha
               on_step: StepHook | None = None) -> TrialRecord:
     """Run one trial from the start pose and return its record."""
     wall0 = time.perf_counter()
-    world.start_trial(food_arm=phase.food_arm, start_pose=maze.start)
+    world.start_trial(food_arm=phase.food_arm, start_pose=maze.start, trial=trial)
     agent.reset_trial((maze.start[0], maze.start[1]))
     choice, outcome, rewarded = "none", "timeout", False
     decisions, path, blocked = 0, 0.0, 0

@@ -34,7 +34,8 @@ class KinematicWorld:
         self.food: tuple[float, float] | None = None
         self.sim_time = 0.0
 
-    def start_trial(self, *, food_arm: str | None, start_pose: tuple[float, float, float]) -> None:
+    def start_trial(self, *, food_arm: str | None, start_pose: tuple[float, float, float],
+                    trial: int = 1) -> None:
         self.pose = tuple(float(v) for v in start_pose)
         self.food = None if food_arm is None else self.maze.food_position(food_arm)
 

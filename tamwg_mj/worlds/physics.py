@@ -41,10 +41,11 @@ class PhysicsWorld:
         self.slip = OdometrySlip(cfg.faults.wheel_slip)
         self.timer = StageTimer()
 
-    def start_trial(self, *, food_arm: str | None, start_pose: tuple[float, float, float]) -> None:
-        self.trial_no += 1
+    def start_trial(self, *, food_arm: str | None, start_pose: tuple[float, float, float],
+                    trial: int) -> None:
+        self.trial_no = trial
         # Each trial's sensor noise comes from (seed, trial): a resumed run draws the same.
-        seed = int(np.random.SeedSequence([self.cfg.seed, self.trial_no]).generate_state(1)[0])
+        seed = int(np.random.SeedSequence([self.cfg.seed, trial]).generate_state(1)[0])
         self.world.reset(seed=seed, start_pose=start_pose)
         self.world.set_food(food_arm)
         self.fault_rng = np.random.default_rng(np.random.SeedSequence([self.cfg.seed, self.trial_no,
