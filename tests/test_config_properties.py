@@ -1,0 +1,121 @@
+"""Property tests over configs: every invalid config is refused with one line and exit code 2
+(no traceback); every valid one starts (its MJCF compiles, the model takes a trial)."""
+
+import dataclasses
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from tamwg_mj.cli import main
+from tamwg_mj.config.dump import _value, iter_keys, to_toml
+from tamwg_mj.config.run import PhaseConfig, load_run_config
+from tamwg_mj.errors import UserError
+
+DEFAULT = load_run_config()
+KEYS = [k for k, _, _ in iter_keys(DEFAULT) if "[]" not in k]
+VALUES = st.one_of(
+    st.sampled_from([-1.0, 0.0, 0.05, 0.3, 0.9, 1.0, 2.5, 40.0, -3, 0, 1, 2, 7, 500]),
+    st.floats(min_value=-5, max_value=10, allow_nan=False),
+    st.integers(min_value=-5, max_value=50),
+    st.booleans(),
+    st.sampled_from(["", "left", "red", "physics", "kinematic", "none", "purple"]),
+    st.lists(st.floats(min_value=-3, max_value=4, allow_nan=False), max_size=3),
+)
+
+
+def _toml_with(edits: dict[str, object]) -> str:
+    """TOML text of the defaults with ``edits`` (dotted keys) written over them."""
+    tables: dict[str, dict[str, object]] = {}
+    for key, value in edits.items():
+        table, _, name = key.rpartition(".")
+        tables.setdefault(table, {})[name] = value
+    lines = []
+    for name, value in tables.pop("", {}).items():
+        lines.append(f"{name} = {_value(value)}")
+    for table, items in tables.items():
+        lines.append(f"[{table}]")
+        lines += [f"{k} = {_value(v)}" for k, v in items.items()]
+    # A short protocol, so that a valid config "starts" within a test's time.
+    lines += ['[[phase]]', 'name = "check"', 'trials = 1', 'food = "left"']
+    return "\n".join(lines) + "\n"
+
+
+def _starts(cfg) -> None:
+    """A valid config starts: its maze compiles in MuJoCo and the model runs one trial."""
+    import mujoco
+
+    from tamwg_mj.model.agent import TamWgAgent
+    from tamwg_mj.runner.trial import run_trial
+    from tamwg_mj.sim.mjcf_builder import build_xml
+    from tamwg_mj.worlds.kinematic import KinematicWorld
+
+    mujoco.MjModel.from_xml_string(build_xml(cfg.maze, cfg.robot))
+    agent = TamWgAgent(cfg.model, cfg.maze, cfg.seed)
+    world = KinematicWorld(cfg.maze, dataclasses.replace(cfg.trial, max_decisions=3),
+                           cfg.robot.reach_radius)
+    run_trial(world, agent, cfg.maze, PhaseConfig("check", 1, "left"), cfg.trial,
+              phase_trial=1, trial=1)
+
+
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(edits=st.dictionaries(st.sampled_from(KEYS), VALUES, min_size=1, max_size=3))
+def test_every_config_is_refused_in_one_line_or_starts(tmp_path, capsys, edits):
+    path = tmp_path / "c.toml"
+    path.write_text(_toml_with(edits))
+    try:
+        cfg = load_run_config(path)
+    except UserError:
+        capsys.readouterr()
+        code = main(["config", "--config", str(path)])
+        err = capsys.readouterr().err.strip().splitlines()
+        assert code == 2
+        assert len(err) == 1 and err[0].startswith("tamwg: error:") and "Traceback" not in err[0]
+        return
+    _starts(cfg)
+
+
+@pytest.mark.parametrize("text,needle", [
+    ("[maze]\narm_length = 0.1\n", "arm_length"),
+    ("[maze]\ncorridor_width = 0.2\n", "narrower than the robot"),
+    ("[[maze.posts]]\nx = 0.0\ny = 1.0\ncolour = 'red'\n[[maze.posts]]\nx = 3.0\ny = 3.0\n"
+     "colour = 'blue'\n[[maze.posts]]\nx = -3.0\ny = 3.0\ncolour = 'yellow'\n", "inside the maze"),
+    ("[[maze.posts]]\nx = 2.0\ny = 3.0\ncolour = 'red'\n[[maze.posts]]\nx = 3.0\ny = 3.0\n"
+     "colour = 'red'\n[[maze.posts]]\nx = -3.0\ny = 3.0\ncolour = 'yellow'\n", "already the colour"),
+    ("[maze]\nbase_length = -2.0\n", "base_length"),
+    ('[[phase]]\nname = "t"\ntrials = 0\n', "trials"),
+    ("[model.wg]\nsimilarity = 'high'\n", "expected a number"),
+    ("[modle]\n", "did you mean 'model'"),
+    ("seed = [\n", "not valid TOML"),
+])
+def test_named_bad_inputs_exit_2_with_one_line(tmp_path, capsys, text, needle):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    assert main(["run", "--config", str(path), "--out", str(tmp_path / "o"), "--world",
+                 "kinematic"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and needle in err[0], err
+
+
+def test_unwritable_output_folder(tmp_path, capsys):
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o500)
+    try:
+        code = main(["run", "--world", "kinematic", "--out", str(ro / "sub")])
+    finally:
+        ro.chmod(0o700)
+    err = capsys.readouterr().err.strip().splitlines()
+    import os
+    if os.geteuid() == 0:      # root writes anywhere: use a path under a file instead
+        f = tmp_path / "file"
+        f.write_text("")
+        code = main(["run", "--world", "kinematic", "--out", str(f / "sub")])
+        err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "--out" in err[0]
+
+
+def test_default_config_dumps_to_loadable_toml(tmp_path):
+    path = tmp_path / "d.toml"
+    path.write_text(to_toml(DEFAULT))
+    assert load_run_config(path) == DEFAULT
