@@ -1,0 +1,24 @@
+"""``tamwg view FILE.rrd``: open a run's rerun recording in the viewer."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("view", help="open a rerun recording (.rrd) in the viewer",
+                       description="Open a recording written by `tamwg run --record FILE.rrd` "
+                       "in the rerun viewer bundled with rerun-sdk. The native viewer needs a "
+                       "display; --web serves the web viewer instead (e.g. over ssh).")
+    p.add_argument("file", type=Path, help="the .rrd recording")
+    p.add_argument("--web", action="store_true",
+                   help="serve the web viewer over HTTP instead of opening a window")
+    p.add_argument("--port", type=int, default=9090, help="web viewer port (with --web)")
+    p.set_defaults(func=main)
+
+
+def main(args: argparse.Namespace) -> int:
+    from tamwg_mj.recording.viewer import open_viewer
+
+    return open_viewer(args.file, web=args.web, port=args.port)

@@ -1,0 +1,70 @@
+"""Open a ``.rrd`` file in rerun's viewer: the native one (needs a display) or the web one.
+
+No rerun import here: the viewer is the executable bundled with rerun-sdk (``rerun_cli``), so
+opening a file does not pay for loading the SDK.
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+import importlib.util
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+from tamwg_mj.errors import UserError
+
+WEB_PORT = 9090
+
+
+def rerun_version() -> str:
+    try:
+        return importlib.metadata.version("rerun-sdk")
+    except importlib.metadata.PackageNotFoundError:
+        return "0.41.0"     # the version pyproject pins
+
+
+def has_display() -> bool:
+    """Can a native window open here? (macOS and Windows always have a desktop.)"""
+    if sys.platform in ("darwin", "win32"):
+        return True
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def viewer_executable() -> str:
+    """The rerun executable bundled with rerun-sdk, else one on PATH."""
+    spec = importlib.util.find_spec("rerun_cli")
+    if spec is not None and spec.origin:
+        exe = Path(spec.origin).parent / ("rerun.exe" if sys.platform == "win32" else "rerun")
+        if exe.is_file():
+            return str(exe)
+    found = shutil.which("rerun")
+    if found is None:
+        raise UserError("the rerun viewer is not installed: pip install "
+                        f"rerun-sdk=={rerun_version()}")
+    return found
+
+
+def view_command(path: Path, *, web: bool = False, port: int = WEB_PORT) -> list[str]:
+    """The command line that opens ``path``; raises UserError when it cannot work here."""
+    if not path.is_file():
+        raise UserError(f"recording '{path}' not found: give a .rrd written by "
+                        "`tamwg run --record FILE.rrd`")
+    if not web and not has_display():
+        v = rerun_version()
+        raise UserError(f"the rerun viewer needs a display (DISPLAY and WAYLAND_DISPLAY are "
+                        f"unset): run `tamwg view {path} --web` and open "
+                        f"http://localhost:{port} in a browser (forward the port over ssh), or "
+                        f"copy the file to a machine with a display and run `pip install "
+                        f"rerun-sdk=={v} && rerun {path.name}` (the viewer must be {v})")
+    cmd = [viewer_executable(), str(path)]
+    if web:
+        cmd += ["--web-viewer", "--web-viewer-port", str(port)]
+    return cmd
+
+
+def open_viewer(path: Path, *, web: bool = False, port: int = WEB_PORT) -> int:
+    """Run the viewer until it is closed; returns its exit code."""
+    return subprocess.call(view_command(path, web=web, port=port))
