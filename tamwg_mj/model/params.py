@@ -62,7 +62,7 @@ class SchemaParams:
     drl_sigma: float = 2.0           # cells; [V 3] exp(-d^2/8)
     # InputPCL gains of the walls, path-integration and landmarks parts [D]: the walls part
     # carries the affordance state, which the paper says decides places (its Fig. 9b-9e).
-    ipcl_gains: tuple[float, float, float] = (1.0, 0.2, 0.2)  # walls, path int., landmarks [D]
+    ipcl_gains: tuple[float, float, float] = (1.0, 0.1, 0.1)  # walls, path int., landmarks [D]
 
     def __post_init__(self) -> None:
         require(self.drl_size >= 10, "drl_size", "must be >= 10")
@@ -88,7 +88,7 @@ class TAMParams:
 class WGParams:
     """WorldGraphL [P 3.15]."""
 
-    similarity: float = 0.65      # min-overlap similarity to recognise a place [D], [R 2a] 0.6
+    similarity: float = 0.8       # min-overlap similarity to recognise a place [D], [R 2a] 0.6
     merge_similarity: float = 0.85  # two nodes both this active stand for one place [D]
     critic_rate: float = 0.1      # general critic over place cells [D]
     actor_rate: float = 0.05      # general actor over place cells [D]
