@@ -16,6 +16,7 @@ from perception.camera import CameraModel, tan_elevation, u_to_bearing_deg
 from perception.colour import BLOB_HUE_TOL_DEG, ColourFrame, hue_distance_deg
 
 MIN_AREA_PX = 3
+FULL_ROW_TOL_PX = 0.75   # rows this much narrower than the widest still measure the width
 
 
 @dataclass(frozen=True)
@@ -94,6 +95,10 @@ def blobs_of_colour(frame: ColourFrame, cam: CameraModel, colour: str) -> list[B
         # Column extent from the upper half below the rim row: walls hide only the lower part.
         top = y - wy0 + (1 if h > 4 else 0)
         rows = np.arange(top, max(top + 1, y - wy0 + (h + 1) // 2))
+        # Of those, the rows at full width: off-axis, the rim's perspective slopes over many
+        # rows (and the wall line cuts rows obliquely), and those rows are narrower.
+        sums = cov[rows].sum(axis=1)
+        rows = rows[sums >= sums.max() - FULL_ROW_TOL_PX]
         u_lo, u_hi = _edges_1d(cov[rows].mean(axis=0))
         u_lo, u_hi = u_lo + wx0, u_hi + wx0
         # Per-column top/bottom edges about a reference row inside the patch.

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
+from dataclasses import replace
 
 import numpy as np
 
@@ -29,6 +31,31 @@ def collect_blobs(frames: Mapping[str, np.ndarray], cameras: Sequence[CameraMode
     return blobs
 
 
+SEAM_MATCH_DEG = 0.5   # camera edges this close are one seam
+
+
+def _covered_seams(frames: Mapping[str, np.ndarray], cameras: Sequence[CameraModel],
+                   ) -> list[float]:
+    """Bearings where a usable camera's left edge meets another usable camera's right edge."""
+    usable = [c for c in cameras if frames.get(c.name) is not None]
+    lefts = [c.yaw_deg + c.hfov_deg / 2 for c in usable]
+    rights = [c.yaw_deg - c.hfov_deg / 2 for c in usable]
+    return [a for a in lefts if any(abs(wrap_deg(a - b)) < SEAM_MATCH_DEG for b in rights)]
+
+
+def _uncut_at_seams(c: Candidate, seams: list[float], tol_deg: float) -> Candidate:
+    """A part cut at a seam whose neighbour camera shows nothing of it ends at the seam.
+
+    Fusion has already merged any continuation in the neighbour image, so a candidate still
+    cut there has its true edge within a pixel of the seam: the edge is real, not truncated.
+    """
+    hi = c.cut_hi and any(abs(wrap_deg(c.bearing_hi_deg - s)) < tol_deg for s in seams)
+    lo = c.cut_lo and any(abs(wrap_deg(c.bearing_lo_deg - s)) < tol_deg for s in seams)
+    if not (hi or lo):
+        return c
+    return replace(c, cut_hi=c.cut_hi and not hi, cut_lo=c.cut_lo and not lo)
+
+
 def _best(cands: list[Candidate], spec: CylinderSpec, top_edge: bool, shape_ok,
           ) -> tuple[list, bool]:
     """Estimates of the candidates that pass the shape test; ambiguous when more than one."""
@@ -52,7 +79,9 @@ def detect_objects(frames: Mapping[str, np.ndarray], cameras: Sequence[CameraMod
     A colour seen as two separate plausible objects is ambiguous and is not reported.
     """
     colours = tuple(posts) + ((food_colour,) if food is not None else ())
-    cands = fuse(collect_blobs(frames, cameras, colours))
+    seams = _covered_seams(frames, cameras)
+    tol = max((math.degrees(1.5 / c.fx) for c in cameras), default=1.0)
+    cands = [_uncut_at_seams(c, seams, tol) for c in fuse(collect_blobs(frames, cameras, colours))]
     flags: list[str] = []
     landmarks = []
     for colour, spec in posts.items():

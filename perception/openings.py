@@ -11,8 +11,11 @@ reported as those multiples (0 = along the snapped heading, +90 = its left, 180 
 an aligned robot this is exactly ``ideal_openings`` at the robot's pose. The forward clearance,
 by contrast, is measured along the robot's actual heading (what it will drive into now).
 
-Robustness: NaN, non-positive (-1 = no hit) and absurd readings are dropped, a circular median
-over a few neighbouring rays removes spikes, and a direction whose sector has too few valid
+Sparse fans: the band test runs against the axis-aligned walls rebuilt between the rays
+(``perception.walls.densify``), so a wall corner between two rays still closes a band.
+
+Robustness: NaN, non-positive (-1 = no hit) and absurd readings are dropped, so are spikes
+(readings far short of the circular median of a few neighbouring rays), and a direction whose sector has too few valid
 rays is not reported open (unknown is not free).
 """
 
@@ -24,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from perception.walls import densify
 from tamwg_mj.config.maze import ROBOT_RADIUS
 from tamwg_mj.geometry import OPENING_DEPTH, TURNS_DEG
 
@@ -33,6 +37,8 @@ MEDIAN_HALF_WINDOW = 2      # rays either side in the median filter
 SECTOR_HALF_DEG = 8.0       # rays this close to a direction vouch for it
 SECTOR_MIN_VALID = 0.6      # fraction of those that must be valid
 ORIENTATION_REACH_M = 3.0  # far points are sparse; near walls decide the orientation
+SPIKE_ABS_M = 0.05          # a reading further than this (+ SPIKE_REL of the median) from
+SPIKE_REL = 0.1             # its neighbours' median is a spike
 PARTIAL_FRACTION = 0.02     # more invalid rays than this flags the scan as partial
 
 
@@ -48,7 +54,7 @@ class OpeningScan:
 
 
 def clean_scan(ranges: np.ndarray, angles_deg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Sorted angles (deg) and median-filtered ranges, NaN where a reading is unusable."""
+    """Sorted angles (deg) and ranges, NaN where a reading is unusable or a spike."""
     r = np.asarray(ranges, dtype=float).ravel()
     a = (np.asarray(angles_deg, dtype=float).ravel() + 180.0) % 360.0 - 180.0
     order = np.argsort(a)
@@ -59,7 +65,12 @@ def clean_scan(ranges: np.ndarray, angles_deg: np.ndarray) -> tuple[np.ndarray, 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)   # all-NaN windows stay NaN
         med = np.nanmedian(stack, axis=0)
-    return a, np.where(np.isnan(r), np.nan, med)
+    # Readings near their neighbours' median keep their exact value (walls stay straight,
+    # which densify() relies on); outliers (spikes) are dropped, not smoothed into walls.
+    # Only short outliers: a long reading between short ones is a ray through a gap, and
+    # far walls seen at a grazing angle change range fast from ray to ray.
+    spike = med - r > SPIKE_ABS_M + SPIKE_REL * med
+    return a, np.where(np.isnan(r) | spike, np.nan, r)
 
 
 def axis_offset_deg(points: np.ndarray, weights: np.ndarray) -> float:
@@ -147,12 +158,14 @@ def detect_openings(ranges: np.ndarray | None, angles_deg: np.ndarray | None,
     rad = np.radians(angles[valid])
     points = np.column_stack([filt[valid] * np.cos(rad), filt[valid] * np.sin(rad)])
     offset = axis_offset_deg(points, filt[valid]) if axis_offset is None else float(axis_offset)
+    # Band tests against the walls rebuilt between the rays, not just the sparse points.
+    dense = densify(angles, filt, offset)
     turns, clear = [], []
     for turn in TURNS_DEG:
         direction = turn - offset
         if not _sector_valid(angles, valid, direction):
             continue
-        c = band_clearance(points, math.radians(direction))
+        c = band_clearance(dense, math.radians(direction))
         if c >= OPENING_DEPTH:
             turns.append(180.0 if turn == -180.0 else float(turn))
             clear.append(c)

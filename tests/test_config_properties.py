@@ -98,20 +98,20 @@ def test_named_bad_inputs_exit_2_with_one_line(tmp_path, capsys, text, needle):
 
 
 def test_unwritable_output_folder(tmp_path, capsys):
-    ro = tmp_path / "ro"
-    ro.mkdir()
-    ro.chmod(0o500)
-    try:
-        code = main(["run", "--world", "kinematic", "--out", str(ro / "sub")])
-    finally:
-        ro.chmod(0o700)
-    err = capsys.readouterr().err.strip().splitlines()
     import os
-    if os.geteuid() == 0:      # root writes anywhere: use a path under a file instead
-        f = tmp_path / "file"
-        f.write_text("")
-        code = main(["run", "--world", "kinematic", "--out", str(f / "sub")])
-        err = capsys.readouterr().err.strip().splitlines()
+
+    if os.geteuid() == 0:
+        # Root writes through permission bits: a folder below a plain file is unwritable.
+        blocker = tmp_path / "file"
+        blocker.write_text("")
+        out = blocker / "sub"
+    else:
+        ro = tmp_path / "ro"
+        ro.mkdir()
+        ro.chmod(0o500)
+        out = ro / "sub"
+    code = main(["run", "--world", "kinematic", "--out", str(out)])
+    err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1 and "--out" in err[0]
 
 

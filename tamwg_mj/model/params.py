@@ -10,6 +10,24 @@ from dataclasses import dataclass, field
 
 from tamwg_mj.config.loader import require
 
+
+def _positive(obj: object, *names: str) -> None:
+    for name in names:
+        v = getattr(obj, name)
+        require(v > 0, name, f"must be > 0, got {v}")
+
+
+def _non_negative(obj: object, *names: str) -> None:
+    for name in names:
+        v = getattr(obj, name)
+        require(v >= 0, name, f"must be >= 0, got {v}")
+
+
+def _unit(obj: object, *names: str) -> None:
+    for name in names:
+        v = getattr(obj, name)
+        require(0 <= v <= 1, name, f"must be in [0, 1], got {v}")
+
 N_CELLS = 80          # [P] cells of every linear perceptual schema
 N_DIRECTIONS = 8      # [P] the eight directions the rat can point to
 
@@ -66,7 +84,9 @@ class SchemaParams:
 
     def __post_init__(self) -> None:
         require(self.drl_size >= 10, "drl_size", "must be >= 10")
-        require(all(g >= 0 for g in self.ipcl_gains), "ipcl_gains", "must be >= 0")
+        require(all(g >= 0 for g in self.ipcl_gains) and any(g > 0 for g in self.ipcl_gains),
+                "ipcl_gains", "must be >= 0, and not all 0")
+        _positive(self, "affordance_sigma", "landmark_sigma", "landmark_max_distance", "drl_sigma")
 
 
 @dataclass(frozen=True)
@@ -82,6 +102,12 @@ class TAMParams:
     no_food_penalty: float = 0.05     # negative reinforcement [P 3.5], [R 1] "small"
     re_sigma: float = 4.0         # cells of the RE_TAM Gaussians [R 1]
     weight_limit: float = 1.5     # actor weights stay in [-limit, limit] [D]
+
+    def __post_init__(self) -> None:
+        require(0 < self.similarity <= 1, "similarity", "must be in (0, 1]")
+        _non_negative(self, "critic_rate", "actor_rate", "food_seen_reward", "no_food_penalty")
+        _unit(self, "gamma", "trace_decay")
+        _positive(self, "re_sigma", "weight_limit")
 
 
 @dataclass(frozen=True)
@@ -105,6 +131,9 @@ class WGParams:
         require(self.similarity <= self.merge_similarity <= 1, "merge_similarity",
                 "must be in [similarity, 1]")
         require(self.path_depth >= 1, "path_depth", "must be >= 1")
+        _non_negative(self, "critic_rate", "actor_rate", "node_rate")
+        _unit(self, "gamma", "trace_decay", "path_discount")
+        _positive(self, "re_sigma", "weight_limit")
 
 
 @dataclass(frozen=True)
@@ -120,8 +149,8 @@ class ActionParams:
     min_step: float = 0.1         # m; shorter moves are not made [D]
 
     def __post_init__(self) -> None:
-        require(self.step_length > 0, "step_length", "must be > 0 m")
-        require(self.noise_tam >= 0 and self.noise_wg >= 0, "noise_tam", "must be >= 0")
+        _positive(self, "step_length", "stimulus_sigma")
+        _non_negative(self, "stimulus_gain", "noise_tam", "noise_wg", "stop_distance", "min_step")
 
 
 @dataclass(frozen=True)

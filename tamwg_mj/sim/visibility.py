@@ -28,7 +28,9 @@ from tamwg_mj.sim.world import World
 
 FIELD_MARGIN_DEG = 1.0      # beyond the target's own half-width, at each blind-spot edge
 POST_HEIGHT_FRACTIONS = (0.2, 0.5, 0.8, 0.97)   # sample heights on a post (of its height)
-LATERAL_FRACTIONS = (-0.6, 0.0, 0.6)            # offsets across the line of sight (of radius)
+# Offsets across the line of sight (of the radius): the rims count, so a target whose edge
+# alone shows beside the blind spot is unobstructed (a sighting of it is not a false one).
+LATERAL_FRACTIONS = (0.0, -0.6, 0.6, -0.95, 0.95)
 
 
 @dataclass(frozen=True)

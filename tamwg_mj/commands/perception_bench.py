@@ -1,0 +1,258 @@
+"""``tamwg perception-bench``: the detectors on real MuJoCo frames against the simulator's truth.
+
+Places the robot at N seeded random poses in the corridors (food alternately in the left and
+right arm), renders the three cameras, runs ``perceive`` and prints one JSON object: post and
+food bearing/distance errors, identity errors and misses (visibility from ``mj_ray``, see
+``tamwg_mj.sim.visibility``), the openings against ``geometry.ideal_openings`` at centre-line
+poses, and the time per percept (render + detect).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from tamwg_mj.commands._configs import load_world_configs
+from tamwg_mj.config.maze import ROBOT_RADIUS, MazeConfig, wrap_deg
+from tamwg_mj.geometry import ideal_openings
+
+POSE_MARGIN_M = ROBOT_RADIUS + 0.02   # sampled positions keep this far from every wall
+MAX_RANGE_M = 4.0                     # accuracy figures cover posts within this distance
+IDENTITY_TOL_DEG = 10.0               # a sighting further than this off its post is false
+CENTRE_TOL_M = 0.1                    # openings are scored near a corridor centre line ...
+CENTRE_TOL_DEG = 20.0                 # ... and heading along it within this
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("perception-bench", help="score the detectors on rendered frames",
+                       description="Render N random poses in the maze, run the detectors and "
+                       "print their errors against the simulator's ground truth as JSON.")
+    p.add_argument("--poses", type=int, default=300, help="number of random poses (default 300)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the pose generator")
+    p.add_argument("--config", help="TOML file with [maze] / [robot] tables")
+    p.set_defaults(func=main)
+
+
+def sample_poses(maze: MazeConfig, n: int, rng: np.random.Generator,
+                 margin: float = POSE_MARGIN_M) -> list[tuple[float, float, float]]:
+    """``n`` poses uniform over the free corridor area (``margin`` from walls), any heading."""
+    x0 = min(c[0] for c in maze.corridors())
+    x1 = max(c[1] for c in maze.corridors())
+    y0 = min(c[2] for c in maze.corridors())
+    y1 = max(c[3] for c in maze.corridors())
+    poses: list[tuple[float, float, float]] = []
+    while len(poses) < n:
+        x, y = float(rng.uniform(x0, x1)), float(rng.uniform(y0, y1))
+        heading = float(rng.uniform(-180.0, 180.0))
+        if maze.inside(x, y, margin=margin):
+            poses.append((x, y, heading))
+    return poses
+
+
+def near_centre_line(maze: MazeConfig, pose: tuple[float, float, float]) -> bool:
+    """Within CENTRE_TOL_M of a corridor's centre line, heading along it within CENTRE_TOL_DEG."""
+    x, y, h = pose
+    along_base = abs(x) <= CENTRE_TOL_M and y <= maze.base_length + maze.corridor_width
+    along_arms = abs(y - maze.junction_y) <= CENTRE_TOL_M
+    north_south = min(abs(wrap_deg(h - 90.0)), abs(wrap_deg(h + 90.0))) <= CENTRE_TOL_DEG
+    east_west = min(abs(wrap_deg(h)), abs(wrap_deg(h - 180.0))) <= CENTRE_TOL_DEG
+    return (along_base and north_south) or (along_arms and east_west)
+
+
+def snapped_offset(heading_deg: float) -> float:
+    """Heading minus the heading snapped to 45 degrees (the runner gets it from odometry)."""
+    return heading_deg - 45.0 * round(heading_deg / 45.0)
+
+
+@dataclass
+class Tally:
+    """Per-target accumulators, filled pose by pose."""
+
+    bearing_err: list[float] = field(default_factory=list)
+    distance_rel: list[float] = field(default_factory=list)
+    reported: int = 0
+    false_identity: int = 0
+    visible: int = 0
+    missed: int = 0
+    visible_all_ranges: int = 0
+    missed_all_ranges: int = 0
+    missed_examples: list = field(default_factory=list)
+    false_examples: list = field(default_factory=list)
+
+
+def score_target(tally: Tally, truth, seen, pose, max_range: float | None) -> None:
+    """Add one target's truth vs sighting (``seen`` None = not reported) to the tally."""
+    if seen is not None:
+        tally.reported += 1
+        # Reported but impossible to see (hidden, or wholly in the blind spot), or far off.
+        impossible = truth is None or not truth.unobstructed or (
+            abs(truth.bearing_deg) - truth.half_width_deg > 160.0)
+        off = truth is not None and abs(wrap_deg(seen.bearing_deg - truth.bearing_deg)) \
+            > IDENTITY_TOL_DEG
+        if impossible or off:
+            tally.false_identity += 1
+            if len(tally.false_examples) < 5:
+                tally.false_examples.append({"pose": [round(v, 3) for v in pose],
+                                             "seen_bearing": round(seen.bearing_deg, 2),
+                                             "true_bearing": None if truth is None else
+                                             round(truth.bearing_deg, 2)})
+    if truth is None or not truth.visible:
+        return
+    tally.visible_all_ranges += 1
+    tally.missed_all_ranges += seen is None
+    if max_range is not None and truth.distance_m > max_range:
+        return
+    tally.visible += 1
+    if seen is None:
+        tally.missed += 1
+        if len(tally.missed_examples) < 5:
+            tally.missed_examples.append({"pose": [round(v, 3) for v in pose],
+                                          "bearing": round(truth.bearing_deg, 2),
+                                          "distance": round(truth.distance_m, 3)})
+        return
+    tally.bearing_err.append(abs(wrap_deg(seen.bearing_deg - truth.bearing_deg)))
+    tally.distance_rel.append(abs(seen.distance_m - truth.distance_m) / truth.distance_m)
+
+
+def _stat(values: list[float], q: float) -> float | None:
+    return round(float(np.percentile(values, q)), 4) if values else None
+
+
+def _rate(num: int, den: int) -> float | None:
+    return round(num / den, 4) if den else None
+
+
+def run_bench(maze: MazeConfig, robot, n: int, seed: int) -> dict:
+    """Measure the detectors at ``n`` seeded random poses; the JSON-ready summary."""
+    import cv2
+
+    from perception.pipeline import perceive
+    from tamwg_mj.sim.visibility import FIELD_MARGIN_DEG, Visibility
+    from tamwg_mj.sim.world import World
+
+    cv2.setNumThreads(1)   # the control loop's setting: 2 cores, the renderer needs one
+    rng = np.random.default_rng(seed)
+    poses = sample_poses(maze, n, rng)
+    posts, food = Tally(), Tally()
+    colours = {p.colour for p in maze.posts}
+    render_ms, detect_ms = [], []
+    centre, centre_exact, centre_exact_scan = 0, 0, 0
+    opening_failures: list = []
+    food_overlap, food_inside = robot.body_radius + maze.food_radius, 0
+    with World(maze, robot) as world:
+        vis = Visibility(world)
+        world.render()   # make the GL context before timing
+        for i, pose in enumerate(poses):
+            world.set_food("left" if i % 2 == 0 else "right")
+            world.place(pose)
+            obs = world.observe(render=False)        # ranges; the frames are timed below
+            t0 = time.perf_counter()
+            images = world.render()
+            t1 = time.perf_counter()
+            offset = snapped_offset(pose[2])
+            p = perceive(images, obs.cameras, obs.ranges, obs.range_angles_deg, maze,
+                         axis_offset_deg=offset)
+            t2 = time.perf_counter()
+            render_ms.append((t1 - t0) * 1e3)
+            detect_ms.append((t2 - t1) * 1e3)
+            truth = vis.posts()
+            for colour, t in truth.items():
+                score_target(posts, t, p.landmark(colour), pose, MAX_RANGE_M)
+            for s in p.landmarks:
+                if s.name not in colours:
+                    score_target(posts, None, s, pose, MAX_RANGE_M)
+            food_truth = vis.food()
+            if food_truth is not None and food_truth.distance_m < food_overlap:
+                food_inside += 1     # the food stands inside the (hidden) robot body
+            else:
+                score_target(food, food_truth, p.food, pose, None)
+            if near_centre_line(maze, pose):
+                centre += 1
+                snapped = 45.0 * round(pose[2] / 45.0)
+                want = ideal_openings(maze, pose[0], pose[1], snapped)[0]
+                centre_exact += p.openings_deg == want
+                if p.openings_deg != want and len(opening_failures) < 5:
+                    opening_failures.append({"pose": [round(v, 3) for v in pose],
+                                             "got": p.openings_deg, "want": want})
+                # The scan's own estimate of the axis offset, as without odometry.
+                own = perceive(None, obs.cameras, obs.ranges, obs.range_angles_deg, maze)
+                centre_exact_scan += own.openings_deg == want
+    total_ms = [r + d for r, d in zip(render_ms, detect_ms)]
+    load = os.getloadavg()
+    return {
+        "poses": n, "seed": seed,
+        "bearing_err_deg_median": _stat(posts.bearing_err, 50),
+        "bearing_err_deg_p95": _stat(posts.bearing_err, 95),
+        "distance_err_rel_median": _stat(posts.distance_rel, 50),
+        "distance_err_rel_p95": _stat(posts.distance_rel, 95),
+        "false_identity_rate": _rate(posts.false_identity, posts.reported),
+        "missed_visible_rate": _rate(posts.missed, posts.visible),
+        "missed_visible_rate_all_ranges": _rate(posts.missed_all_ranges, posts.visible_all_ranges),
+        "food_bearing_err_deg_median": _stat(food.bearing_err, 50),
+        "food_bearing_err_deg_p95": _stat(food.bearing_err, 95),
+        "food_distance_err_rel_median": _stat(food.distance_rel, 50),
+        "food_distance_err_rel_p95": _stat(food.distance_rel, 95),
+        "food_false_rate": _rate(food.false_identity, food.reported),
+        "food_missed_visible_rate": _rate(food.missed, food.visible),
+        "openings_exact_rate": _rate(centre_exact, centre),
+        "openings_exact_rate_scan_offset": _rate(centre_exact_scan, centre),
+        "ms_per_percept": round(float(np.median(total_ms)), 3),
+        "ms_render_median": round(float(np.median(render_ms)), 3),
+        "ms_detect_median": round(float(np.median(detect_ms)), 3),
+        "ms_per_percept_p95": round(float(np.percentile(total_ms, 95)), 3),
+        "counts": {
+            "posts_visible_within_range": posts.visible, "posts_matched": len(posts.bearing_err),
+            "posts_missed": posts.missed, "posts_reported": posts.reported,
+            "posts_false_identity": posts.false_identity,
+            "posts_visible_all_ranges": posts.visible_all_ranges,
+            "food_visible": food.visible, "food_matched": len(food.bearing_err),
+            "food_reported": food.reported, "food_false": food.false_identity,
+            "food_inside_robot_excluded": food_inside, "centre_line_poses": centre, "openings_exact": centre_exact,
+        },
+        "examples": {"posts_missed": posts.missed_examples,
+                     "posts_false": posts.false_examples,
+                     "food_missed": food.missed_examples, "food_false": food.false_examples,
+                     "openings_wrong": opening_failures},
+        "load_average": [round(v, 2) for v in load],
+        "definitions": {
+            "poses": f"uniform over the corridors, >= {POSE_MARGIN_M:.2f} m from every wall "
+                     "(robot radius + 2 cm), heading uniform; food in the left arm at even "
+                     "poses, the right arm at odd ones",
+            "visible": "some mj_ray from the camera centre to points on the target (posts: "
+                       "heights 20/50/80/97% of the post, 5 offsets (0, +-0.6, +-0.95 radius) across the line of sight; "
+                       "food: 50/90% of its height) hits that target first, the point inside "
+                       "a camera image; robot geoms (group 2) excluded; the food made opaque "
+                       f"for the test (mj_ray skips transparent materials); and the whole "
+                       f"angular extent within the 320 deg field minus {FIELD_MARGIN_DEG} deg "
+                       "(targets cut by the blind spot are excluded from misses and errors)",
+            "errors": f"posts visible and within {MAX_RANGE_M} m (food: visible, any range, "
+                      "except poses where the food overlaps the robot's body, which the "
+                      "cameras do not see: food_inside_robot_excluded); "
+                      "bearing vs the robot-to-axis bearing, distance relative to the robot "
+                      "centre to the target's axis",
+            "false_identity": f"a reported sighting more than {IDENTITY_TOL_DEG} deg from the "
+                              "true bearing of the post of its colour, or of a colour not in "
+                              "the maze, or of a post no ray reaches, or wholly in the blind "
+                              "spot; rate over all reported post sightings",
+            "missed_visible": f"visible posts within {MAX_RANGE_M} m not reported",
+            "openings": f"poses within {CENTRE_TOL_M} m of a corridor centre line heading "
+                        f"along it within {CENTRE_TOL_DEG} deg; exact = perceive's openings "
+                        "equal geometry.ideal_openings at the pose with the heading snapped to "
+                        "45 deg; perceive given the axis offset as the runner does (from "
+                        "odometry, here exact); _scan_offset: estimated from the scan itself",
+            "timing": "ms_per_percept = median over poses of World.render() (3 cameras) + "
+                      "perceive(); the range fan (physics sensor stage) is not included",
+        },
+    }
+
+
+def main(args: argparse.Namespace) -> int:
+    maze, robot, _ = load_world_configs(args.config)
+    print(json.dumps(run_bench(maze, robot, args.poses, args.seed), indent=2))
+    return 0
