@@ -29,8 +29,8 @@ def _trials(agent, food, n, world=None):
 def test_same_seed_same_behaviour_other_seed_other_weights():
     a, b, c = (TamWgAgent(ModelParams(), MAZE, s) for s in (1, 1, 2))
     assert _trials(a, "left", 4) == _trials(b, "left", 4)
-    assert np.array_equal(a.PlaceCellL.wt, b.PlaceCellL.wt)
-    assert not np.array_equal(a.PlaceCellL.wt, c.PlaceCellL.wt)
+    assert np.array_equal(a.PlaceCellL.w, b.PlaceCellL.w)
+    assert not np.array_equal(a.PlaceCellL.w, c.PlaceCellL.w)
 
 
 def test_decision_carries_every_module_activity():

@@ -9,7 +9,7 @@ Learning is normalised Hebbian: a winner's weights from active inputs grow by th
 
 For speed the weights are kept unnormalised with each unit's weight sum beside them; the
 effective weight W_ij / sum_i W_ij is exactly the normalised weight, and only the weights from
-active inputs to winning units are touched.
+active inputs to winning units are touched (the sums follow from the raw activations).
 """
 
 from __future__ import annotations
@@ -34,58 +34,50 @@ class FeatureDetectorLayer:
         # A unit with no connection at all (only possible for tiny inputs) gets one.
         for j in np.flatnonzero(weights.sum(axis=0) == 0):
             weights[rng.integers(n_in), j] = 1.0
-        # Stored unit-major (row j = unit j's incoming weights), float32: the Hebbian update
-        # touches the winners' rows only, and halving the memory traffic halves its cost.
-        self.wt = np.ascontiguousarray(weights.T, dtype=np.float32)
-        self.colsum = self.wt.sum(axis=1, dtype=np.float64)
+        # Stored input-major (row i = input i's weights to every unit), float32: inputs are
+        # sparse, so a step reads and updates only the rows of active inputs.
+        self.w = weights.astype(np.float32)
+        self.colsum = self.w.sum(axis=0, dtype=np.float64)
         rank_code = (self.winners - np.arange(self.winners)) / self.winners
         self._rank_codes = np.tile(rank_code, self.hoods)
         self._hood_offsets = (np.arange(self.hoods) * (self.n_out // self.hoods))[:, None]
+        self._gain = (self.rate * self._rank_codes).astype(np.float32)
         self.output = np.zeros(self.n_out)
 
     def normalized_weights(self) -> np.ndarray:
         """The effective weights, (n_in, n_out): each unit's incoming weights sum to 1."""
-        return (self.wt / self.colsum[:, None]).T
+        return self.w / self.colsum[None, :]
 
     def __call__(self, x: np.ndarray, learn: bool = True) -> np.ndarray:
         x = np.asarray(x, dtype=np.float32).ravel()
         active = np.flatnonzero(x > 0)
-        if active.size * 4 < self.n_in:
-            act = (self.wt[:, active] @ x[active]) / self.colsum
-        else:
-            act = (self.wt @ x) / self.colsum
-        size = self.n_out // self.hoods
+        xa = x[active]
+        rows = self.w[active]                       # (n_active, n_out), a copy
+        raw = xa @ rows
+        act = raw / self.colsum
         # Stable sort on -act: equal activations keep index order (the first max wins).
-        order = np.argsort(-act.reshape(self.hoods, size), axis=1, kind="stable")[:, : self.winners]
+        order = np.argsort(-act.reshape(self.hoods, -1), axis=1, kind="stable")[:, : self.winners]
         winners = (order + self._hood_offsets).ravel()
         y = np.zeros(self.n_out)
         y[winners] = self._rank_codes
         if learn and self.rate > 0 and active.size:
-            gain = (np.float32(self.rate) * self._rank_codes.astype(np.float32))[:, None]
-            if active.size * 6 < self.n_in:
-                idx = np.ix_(winners, active)
-                block = self.wt[idx]
-                grown = block * (1.0 + gain * x[active][None, :])
-                self.wt[idx] = grown
-            else:
-                # Many active inputs: whole rows are cheaper to gather than a scattered block
-                # (the factor is exactly 1 where an input is 0).
-                block = self.wt[winners]
-                grown = block * (1.0 + gain * x[None, :])
-                self.wt[winners] = grown
-            self.colsum[winners] += (grown - block).sum(axis=1, dtype=np.float64)
+            gain = self._gain
+            rows[:, winners] *= 1.0 + xa[:, None] * gain[None, :]
+            self.w[active] = rows
+            # Each winner's weight sum grows by rate * y_j * sum_i w_ij x_i: its raw activation.
+            self.colsum[winners] += gain * raw[winners]
         self.output = y
         return y
 
     def state(self) -> dict[str, np.ndarray]:
-        return {f"{self.name}.weights": self.wt, f"{self.name}.colsum": self.colsum}
+        return {f"{self.name}.weights": self.w, f"{self.name}.colsum": self.colsum}
 
     def load_state(self, arrays: dict[str, np.ndarray]) -> None:
         w = arrays[f"{self.name}.weights"]
-        if w.shape != self.wt.shape:
+        if w.shape != self.w.shape:
             raise ValueError(f"{self.name}: saved weights have shape {w.shape}, "
-                             f"the model expects {self.wt.shape}")
-        self.wt = np.array(w, dtype=np.float32)
+                             f"the model expects {self.w.shape}")
+        self.w = np.array(w, dtype=np.float32)
         self.colsum = np.array(arrays[f"{self.name}.colsum"], dtype=float)
 
 
