@@ -125,7 +125,7 @@ def test_aggregate_by_hand():
     m, sd = 13 / 15, math.sqrt(((1 - 13 / 15) ** 2 * 2 + (0.6 - 13 / 15) ** 2) / 2)
     half = 4.3027 * sd / math.sqrt(3)
     assert last5["mean"] == pytest.approx(m, abs=1e-6)
-    assert last5["ci95"] == pytest.approx([m - half, m + half], abs=1e-5)
+    assert last5["ci95"] == pytest.approx([max(0.0, m - half), min(1.0, m + half)], abs=1e-5)
     assert agg["testing_first3_left"]["values"] == [1.0, pytest.approx(1 / 3), 1.0]
     assert agg["testing_21_30_correct"]["values"] == [1.0, 0.5, 0.8]
     assert agg["testing_21_30_correct"]["mean"] == pytest.approx(2.3 / 3, abs=1e-6)

@@ -79,9 +79,13 @@ def seed_metrics(result: SeedResult, roles: Roles) -> dict[str, Any]:
     }
 
 
-def _mean_stat(values: list[float | None]) -> dict[str, Any]:
+def _mean_stat(values: list[float | None], fraction: bool = True) -> dict[str, Any]:
     present = [v for v in values if v is not None]
-    return {**t_interval(present), "method": T_METHOD, "values": values}
+    if not fraction:
+        return {**t_interval(present), "method": T_METHOD, "values": values}
+    # A fraction of trials lies in [0, 1], and so does its interval.
+    return {**t_interval(present, (0.0, 1.0)), "method": T_METHOD + ", clipped to [0, 1]",
+            "values": values}
 
 
 def _curve(results: Sequence[SeedResult], phase: str | None, food_arm: str | None
@@ -121,7 +125,8 @@ def aggregate(results: Sequence[SeedResult], phases: Sequence[PhaseConfig], worl
                    "testing": roles.testing, "trained_arm": roles.trained_arm,
                    "testing_arm": roles.testing_arm},
         "habituation_wg_nodes": col.get("habituation_wg_nodes", []),
-        "habituation_wg_nodes_stats": _mean_stat(col.get("habituation_wg_nodes", [])),
+        "habituation_wg_nodes_stats": _mean_stat(col.get("habituation_wg_nodes", []),
+                                                 fraction=False),
         "habituation_trials": col.get("habituation_trials", []),
         "habituation_7_nodes_rate": {**seven, "method": WILSON_METHOD},
     }

@@ -34,8 +34,12 @@ def _r(x: float | None) -> float | None:
     return None if x is None else round(x, 6)
 
 
-def t_interval(values: Sequence[float]) -> dict[str, Any]:
-    """Mean and 95% t interval; ci95 is [None, None] with fewer than two values."""
+def t_interval(values: Sequence[float], bounds: tuple[float, float] | None = None
+               ) -> dict[str, Any]:
+    """Mean and 95% t interval; ci95 is [None, None] with fewer than two values.
+
+    ``bounds`` clips the interval to the values' possible range (fractions lie in [0, 1]).
+    """
     n = len(values)
     if n == 0:
         return {"mean": None, "ci95": [None, None], "n": 0}
@@ -44,7 +48,10 @@ def t_interval(values: Sequence[float]) -> dict[str, Any]:
         return {"mean": _r(mean), "ci95": [None, None], "n": 1}
     sd = math.sqrt(sum((v - mean) ** 2 for v in values) / (n - 1))
     half = t975(n - 1) * sd / math.sqrt(n)
-    return {"mean": _r(mean), "ci95": [_r(mean - half), _r(mean + half)], "n": n}
+    lo, hi = mean - half, mean + half
+    if bounds is not None:
+        lo, hi = max(bounds[0], lo), min(bounds[1], hi)
+    return {"mean": _r(mean), "ci95": [_r(lo), _r(hi)], "n": n}
 
 
 def wilson_interval(successes: int, n: int) -> dict[str, Any]:
