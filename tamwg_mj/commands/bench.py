@@ -24,8 +24,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                        "print each stage's share of the wall time as JSON.")
     add_run_arguments(p)
     p.add_argument("--record", action="store_true", help="also record (to a temporary .rrd)")
-    p.add_argument("--model-steps", type=int, default=500,
-                   help="bare model steps to time (default 500)")
+    p.add_argument("--model-steps", type=int, default=1400,
+                   help="bare model steps to time, in 7 batches (default 1400)")
     p.set_defaults(func=main)
 
 
@@ -58,8 +58,12 @@ class TimedWorld:
         self.inner.close()
 
 
-def bare_model_step_ms(cfg, steps: int) -> float:
-    """Milliseconds per model step on ideal percepts along the base corridor."""
+def bare_model_step_ms(cfg, steps: int, repeats: int = 7) -> dict[str, float]:
+    """Milliseconds per model step on ideal percepts along the base corridor.
+
+    Timed in ``repeats`` batches; the minimum is the step's own cost (what timeit reports),
+    the median shows what the machine's other load adds.
+    """
     from tamwg_mj.geometry import ideal_percept
     from tamwg_mj.model.agent import TamWgAgent
 
@@ -70,10 +74,15 @@ def bare_model_step_ms(cfg, steps: int) -> float:
     agent.reset_trial()
     for i in range(50):
         agent.step(percepts[i % 4], poses[i % 4])
-    t0 = time.perf_counter()
-    for i in range(steps):
-        agent.step(percepts[i % 4], poses[i % 4])
-    return (time.perf_counter() - t0) / steps * 1e3
+    batch = max(steps // repeats, 1)
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for i in range(batch):
+            agent.step(percepts[i % 4], poses[i % 4])
+        times.append((time.perf_counter() - t0) / batch * 1e3)
+    times.sort()
+    return {"min": round(times[0], 3), "median": round(times[len(times) // 2], 3)}
 
 
 def main(args: argparse.Namespace) -> int:
@@ -124,7 +133,7 @@ def main(args: argparse.Namespace) -> int:
         "ms_per_decision": round(wall / max(totals["decisions"], 1) * 1e3, 3),
         "stage_seconds": {k: round(v, 3) for k, v in stages.items()},
         "stage_share": {k: round(v / wall, 3) for k, v in stages.items()},
-        "bare_model_step_ms": round(bare_model_step_ms(cfg, args.model_steps), 3),
+        "bare_model_step_ms": bare_model_step_ms(cfg, args.model_steps),
         "testing_correct_rate": summary["phases"].get("testing", {}).get("correct_rate"),
     }
     print(json.dumps(out, indent=2))

@@ -7,6 +7,8 @@ maze fall on cells 4, 13, ..., 76 [reference 5, POS_GAUSS]. Positive turns are t
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from tamwg_mj.model.params import N_CELLS, N_DIRECTIONS, SchemaParams
@@ -41,14 +43,23 @@ def bump(centre: float, sigma: float, height: float = 1.0) -> np.ndarray:
     return height * gaussian(CELLS, centre, sigma)
 
 
+@lru_cache(maxsize=256)
+def _unit_bump(turn: float, sigma: float) -> np.ndarray:
+    """The unit Gaussian of one turn (both ends for the way back), cached: the same few turns
+    recur at every step."""
+    if abs(abs(turn) - 180.0) < 1e-6:
+        out = bump(TURN_CENTRES[180], sigma) + bump(TURN_CENTRES[-180], sigma)
+    else:
+        out = bump(turn_to_cell(turn), sigma)
+    out.setflags(write=False)
+    return out
+
+
 def turn_bumps(turns: list[float], heights: list[float], sigma: float) -> np.ndarray:
     """Sum of Gaussians at each turn's cell; a 180 turn is coded at both ends (+180 and -180)."""
     out = np.zeros(N_CELLS)
     for turn, h in zip(turns, heights):
-        if abs(abs(turn) - 180.0) < 1e-6:
-            out += bump(TURN_CENTRES[180], sigma, h) + bump(TURN_CENTRES[-180], sigma, h)
-        else:
-            out += bump(turn_to_cell(turn), sigma, h)
+        out += h * _unit_bump(float(turn), float(sigma))
     return out
 
 
@@ -121,8 +132,7 @@ class DynamicRL:
         self.origin = (xmin, ymin)
         self.margin = margin
         self.anchor = np.zeros(2)           # (row, col), fractional
-        rows = np.arange(self.n, dtype=float)
-        self._rr, self._cc = np.meshgrid(rows, rows, indexing="ij")
+        self._cells = np.arange(self.n, dtype=float)
 
     def reset(self, start_xy: tuple[float, float]) -> None:
         """Anchor at the rat's absolute start position (a new trial)."""
@@ -140,8 +150,10 @@ class DynamicRL:
 
     def __call__(self) -> np.ndarray:
         r0, c0 = self.anchor
-        d2 = (self._rr - r0) ** 2 + (self._cc - c0) ** 2
-        out = np.exp(-d2 / (2.0 * self.sigma * self.sigma))
+        s2 = 2.0 * self.sigma * self.sigma
+        # The 2-D Gaussian is separable: an outer product of two 1-D ones.
+        out = np.outer(np.exp(-((self._cells - r0) ** 2) / s2),
+                       np.exp(-((self._cells - c0) ** 2) / s2))
         out[out < TAIL_CUT] = 0.0
         return out.ravel()
 
