@@ -76,3 +76,11 @@ def test_learning_makes_a_pattern_more_stable():
         layer(x)
     after = similarity(layer(noisy, learn=False), layer(x, learn=False))
     assert after >= before
+
+
+def test_no_input_no_output_and_no_learning():
+    layer = _layer()
+    before = layer.normalized_weights().copy()
+    y = layer(np.zeros(80))
+    assert not y.any()
+    assert np.array_equal(layer.normalized_weights(), before)

@@ -51,6 +51,11 @@ class FeatureDetectorLayer:
     def __call__(self, x: np.ndarray, learn: bool = True) -> np.ndarray:
         x = np.asarray(x, dtype=np.float32).ravel()
         active = np.flatnonzero(x > 0)
+        if active.size == 0:
+            # Nothing to detect (e.g. an unseen landmark): no unit fires, nothing is learned.
+            # The reference's competition picked the first unit of each neighbourhood here.
+            self.output = np.zeros(self.n_out)
+            return self.output
         xa = x[active]
         rows = self.w[active]                       # (n_active, n_out), a copy
         raw = xa @ rows
@@ -60,7 +65,7 @@ class FeatureDetectorLayer:
         winners = (order + self._hood_offsets).ravel()
         y = np.zeros(self.n_out)
         y[winners] = self._rank_codes
-        if learn and self.rate > 0 and active.size:
+        if learn and self.rate > 0:
             gain = self._gain
             rows[:, winners] *= 1.0 + xa[:, None] * gain[None, :]
             self.w[active] = rows
