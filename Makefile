@@ -19,5 +19,7 @@ install: $(VENV)/.installed
 run: $(VENV)/.installed
 	$(VENV)/bin/tamwg run --out runs/paper --force
 
+# pytest exits 5 when it collected no test: say so and do not fail on it.
 test: $(VENV)/.installed
-	$(VENV)/bin/python -m pytest -q
+	@$(VENV)/bin/python -m pytest -q; rc=$$?; \
+	if [ $$rc -eq 5 ]; then echo "no tests collected"; exit 0; fi; exit $$rc

@@ -58,7 +58,9 @@ def _starts(cfg) -> None:
               phase_trial=1, trial=1)
 
 
-@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+# Derandomized: CI sees the same examples every run (a failure is reproducible, not flaky).
+@settings(max_examples=120, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(edits=st.dictionaries(st.sampled_from(KEYS), VALUES, min_size=1, max_size=3))
 def test_every_config_is_refused_in_one_line_or_starts(tmp_path, capsys, edits):
     path = tmp_path / "c.toml"
@@ -86,6 +88,9 @@ def test_every_config_is_refused_in_one_line_or_starts(tmp_path, capsys, edits):
     ('[[phase]]\nname = "t"\ntrials = 0\n', "trials"),
     ("[model.wg]\nsimilarity = 'high'\n", "expected a number"),
     ("[modle]\n", "did you mean 'model'"),
+    ("[model.schema]\ndrl_size = 10\n", "drl_size"),
+    ("[model.fdl]\nneighbourhoods = 0\n", "neighbourhoods"),
+    ("[model.schema]\nlandmark_max_distance = 0.0\n", "landmark_max_distance"),
     ("seed = [\n", "not valid TOML"),
 ])
 def test_named_bad_inputs_exit_2_with_one_line(tmp_path, capsys, text, needle):

@@ -144,3 +144,62 @@ def test_checkpoint_from_another_format_version(tmp_path, capsys):
     capsys.readouterr()
     assert main(["run", "--resume", str(out)]) == 2
     assert "format version 0" in capsys.readouterr().err
+
+
+class _Crash(Exception):
+    pass
+
+
+@pytest.mark.render
+def test_physics_run_interrupted_then_resumed_equals_uninterrupted(tmp_path):
+    """The physics world reseeds its sensor noise per (seed, trial): a resumed run draws the
+    same noise as an uninterrupted one."""
+    cfg_path = tmp_path / "c.toml"
+    cfg_path.write_text(_short_config(tmp_path, "physics").read_text() +
+                        "[faults]\nrange_noise_sigma = 0.01\nwheel_slip = 0.02\n")
+    cfg = load_run_config(cfg_path)
+    run_experiment(cfg, tmp_path / "ref")
+
+    def crash_after_three(rec):
+        if rec.trial == 3:
+            raise _Crash
+    with pytest.raises(_Crash):
+        run_experiment(cfg, tmp_path / "run", on_trial=crash_after_three)
+    assert len((tmp_path / "run" / "trials.jsonl").read_text().splitlines()) == 3
+    run_experiment(cfg, tmp_path / "run", resume=True)
+    assert _trials(tmp_path / "run") == _trials(tmp_path / "ref")
+
+
+@pytest.mark.parametrize("damage,needle", [
+    (lambda d: (d / _ckpt(d) / "model.npz").write_bytes(b"PK\x03\x04 truncated"), "unreadable"),
+    (lambda d: (d / "checkpoint.json").write_text('{"format_version": 1}'), "names no checkpoint"),
+    (lambda d: (d / "config.toml").write_text((d / "config.toml").read_text().replace(
+        "similarity = 0.8", "similarity = 0.75")), "other model parameters"),
+])
+def test_damaged_run_folders_give_one_line(tmp_path, capsys, damage, needle):
+    out = tmp_path / "r"
+    assert main(["run", "--config", str(_short_config(tmp_path)), "--out", str(out),
+                 "--quiet"]) == 0
+    damage(out)
+    capsys.readouterr()
+    assert main(["run", "--resume", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and needle in err[0], err
+
+
+def _ckpt(d: Path) -> str:
+    return json.loads((d / "checkpoint.json").read_text())["folder"]
+
+
+def test_resume_of_a_finished_run_says_so_and_keeps_whole_run_wall_time(tmp_path, capsys):
+    out = tmp_path / "r"
+    assert main(["run", "--config", str(_short_config(tmp_path)), "--out", str(out),
+                 "--quiet"]) == 0
+    first = json.loads((out / "summary.json").read_text())
+    capsys.readouterr()
+    assert main(["run", "--resume", str(out), "--quiet"]) == 0
+    assert "already complete" in capsys.readouterr().err
+    again = json.loads((out / "summary.json").read_text())
+    assert again["totals"]["wall_time_s"] >= sum(
+        json.loads(line)["wall_time_s"] for line in (out / "trials.jsonl").read_text().splitlines())
+    assert again["phases"] == first["phases"]

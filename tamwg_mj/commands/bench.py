@@ -14,6 +14,8 @@ import time
 from pathlib import Path
 
 from tamwg_mj.commands.run import add_run_arguments, config_from_args
+from tamwg_mj.config.run import RunConfig
+from tamwg_mj.errors import UserError
 from tamwg_mj.model.agent import Decision
 from tamwg_mj.worlds.base import ActResult, Sensed, TrialWorld
 
@@ -37,8 +39,9 @@ class TimedWorld:
         self.model_s = 0.0
         self._sensed_at: float | None = None
 
-    def start_trial(self, **kw) -> None:
-        self.inner.start_trial(**kw)
+    def start_trial(self, *, food_arm: str | None, start_pose: tuple[float, float, float],
+                    trial: int) -> None:
+        self.inner.start_trial(food_arm=food_arm, start_pose=start_pose, trial=trial)
 
     def sense(self) -> Sensed:
         s = self.inner.sense()
@@ -58,7 +61,7 @@ class TimedWorld:
         self.inner.close()
 
 
-def bare_model_step_ms(cfg, steps: int, repeats: int = 7) -> dict[str, float]:
+def bare_model_step_ms(cfg: RunConfig, steps: int, repeats: int = 7) -> dict[str, float]:
     """Milliseconds per model step on ideal percepts along the base corridor.
 
     Timed in ``repeats`` batches; the minimum is the step's own cost (what timeit reports),
@@ -88,6 +91,8 @@ def bare_model_step_ms(cfg, steps: int, repeats: int = 7) -> dict[str, float]:
 def main(args: argparse.Namespace) -> int:
     from tamwg_mj.runner.experiment import make_world, run_experiment
 
+    if args.model_steps < 7:
+        raise UserError(f"--model-steps {args.model_steps}: must be >= 7 (seven timed batches)")
     cfg = config_from_args(args)
     world = TimedWorld(make_world(cfg))
     rec_s = [0.0]

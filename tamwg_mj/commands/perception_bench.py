@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import time
 from dataclasses import dataclass, field
@@ -20,6 +19,7 @@ import numpy as np
 
 from tamwg_mj.commands._configs import load_world_configs
 from tamwg_mj.config.maze import ROBOT_RADIUS, MazeConfig, wrap_deg
+from tamwg_mj.errors import UserError
 from tamwg_mj.geometry import ideal_openings
 
 POSE_MARGIN_M = ROBOT_RADIUS + 0.02   # sampled positions keep this far from every wall
@@ -253,6 +253,8 @@ def run_bench(maze: MazeConfig, robot, n: int, seed: int) -> dict:
 
 
 def main(args: argparse.Namespace) -> int:
+    if args.poses < 1:
+        raise UserError(f"--poses {args.poses}: must be >= 1")
     maze, robot, _ = load_world_configs(args.config)
     print(json.dumps(run_bench(maze, robot, args.poses, args.seed), indent=2))
     return 0

@@ -63,6 +63,9 @@ def main(args: argparse.Namespace) -> int:
         if args.config or args.seed is not None or args.world or args.force:
             raise UserError("--resume takes the config, seed and world from the run folder; "
                             "drop --config/--seed/--world/--force")
+        if args.record is not None:
+            raise UserError("--record cannot be combined with --resume (the recording would "
+                            "hold only the resumed trials); record a fresh run instead")
         cfg, args.out = resume_config(args.resume), args.resume
     else:
         cfg = config_from_args(args)
@@ -84,6 +87,9 @@ def main(args: argparse.Namespace) -> int:
             progress.close()
         if recorder:
             recorder.close()
+    if summary.get("resumed_at_trial") == summary["totals"]["trials"]:
+        print(f"tamwg: the run in '{args.out}' was already complete; summary.json rewritten",
+              file=sys.stderr)
     print(json.dumps(_headline(summary), indent=2))
     return 0
 

@@ -41,6 +41,8 @@ def main(args: argparse.Namespace) -> int:
         raise UserError(f"--jobs {args.jobs}: must be >= 1")
     cfg = load_run_config(args.config, {"world": args.world})   # config errors before spawning
     prepare_out_dir(args.out, args.force)
+    if args.figures_to is not None:
+        prepare_out_dir(args.figures_to, force=True)    # writable, checked before any seed runs
     wall0 = time.perf_counter()
     results, failed = [], []
 

@@ -12,6 +12,7 @@ import re
 from typing import Any, Iterator
 
 _FIELD_RE = re.compile(r"^\s+(\w+)\s*:\s*[^=#]+?(?:=[^#]*)?#\s*(.+)$")
+_CONT_RE = re.compile(r"^\s{20,}#\s*(.+)$")
 
 
 def field_comments(cls: type) -> dict[str, str]:
@@ -21,10 +22,17 @@ def field_comments(cls: type) -> dict[str, str]:
         lines = inspect.getsource(cls).splitlines()
     except (OSError, TypeError):
         return out
+    last = None
     for line in lines:
         m = _FIELD_RE.match(line)
         if m and m.group(1) not in out:
-            out[m.group(1)] = m.group(2).strip()
+            last = m.group(1)
+            out[last] = m.group(2).strip()
+        elif last is not None and _CONT_RE.match(line):
+            # A comment-only line right below a field's comment continues it.
+            out[last] += " " + _CONT_RE.match(line).group(1).strip()
+        else:
+            last = None
     return out
 
 

@@ -14,16 +14,14 @@ from pathlib import Path
 import numpy as np
 
 from perception.percept import Percept
-from tamwg_mj.config.loader import to_dict
 from tamwg_mj.config.maze import MazeConfig
-from tamwg_mj.errors import UserError
 from tamwg_mj.model.affordances_sl import AffordancesSL
 from tamwg_mj.model.drive import Drive
 from tamwg_mj.model.fdl import FeatureDetectorLayer, InputPCL
 from tamwg_mj.model.motivation import ActionSelectionS, MotivationalS, direction_to_heading
 from tamwg_mj.model.params import N_CELLS, ModelParams
 from tamwg_mj.model.rat import Rat
-from tamwg_mj.model.state_io import read_saved, restore_agent, save_agent
+from tamwg_mj.model.state_io import check_compatible, read_saved, restore_agent, save_agent
 from tamwg_mj.model.schemas import AffordancesPS, DynamicRL, LandmarksPS, WallsPS
 from tamwg_mj.model.world_graph import WorldGraphL
 
@@ -98,10 +96,7 @@ class TamWgAgent:
     def load(self, folder: str | Path) -> None:
         """Load a state saved by ``save``; it must come from the same parameters and maze."""
         arrays, meta = read_saved(folder)
-        if meta.get("params") != to_dict(self.params) or \
-                tuple(meta.get("landmarks", ())) != self.landmark_names:
-            raise UserError(f"saved model in '{folder}' was made with other model parameters "
-                            "or another maze; load it with the config it was saved with")
+        check_compatible(self, meta, folder)
         restore_agent(self, arrays, meta)
 
     def reset_trial(self, start_xy: tuple[float, float] | None = None) -> None:
@@ -167,6 +162,7 @@ class TamWgAgent:
             "aff_state": aff_state, "aff_changed": changed, "drive": drive.hunger,
             "reinforcement": r, "reward": drive.reward, "delta_tam": delta_tam,
             "delta_wg": delta_wg, "heading_index": rat.heading_index, "turns": rat.turns,
+            "wg_similarities": tuple(self.WorldGraphL.last_similarities),
             "food_seen": food_seen,
         }
         return Decision(float(turn), direction_to_heading(direction), float(disp), diagnostics)

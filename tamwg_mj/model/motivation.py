@@ -55,7 +55,8 @@ class MotivationalS:
             centre = turn_to_cell(food_bearing)
             st = bump(centre, self.a.stimulus_sigma, self.a.stimulus_gain * hunger_level)
             if abs(abs(food_bearing) - 180.0) < 10.0:      # behind: code both ends
-                st = np.maximum(st, bump(80 - centre, self.a.stimulus_sigma,
+                other = centre + 72.0 if centre < 40 else centre - 72.0   # the same turn +-360
+                st = np.maximum(st, bump(other, self.a.stimulus_sigma,
                                          self.a.stimulus_gain * hunger_level))
         dirs = [absolute_direction(heading_index, t) for t in options]
         re_tam = turn_bumps(options, [float(tam_weights[d]) for d in dirs], self.tam.re_sigma)

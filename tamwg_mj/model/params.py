@@ -61,6 +61,7 @@ class FDLParams:
     learning_rate: float = 0.001  # [V 3] normalised Hebbian rate
 
     def __post_init__(self) -> None:
+        require(self.neighbourhoods >= 1, "neighbourhoods", "must be >= 1")
         require(self.units % self.neighbourhoods == 0, "units",
                 "must be a multiple of neighbourhoods")
         require(0 < self.winners <= self.units // self.neighbourhoods, "winners",
@@ -83,7 +84,7 @@ class SchemaParams:
     ipcl_gains: tuple[float, float, float] = (1.0, 0.1, 0.1)  # walls, path int., landmarks [D]
 
     def __post_init__(self) -> None:
-        require(self.drl_size >= 10, "drl_size", "must be >= 10")
+        require(self.drl_size >= 20, "drl_size", f"must be >= 20 cells, got {self.drl_size}")
         require(all(g >= 0 for g in self.ipcl_gains) and any(g > 0 for g in self.ipcl_gains),
                 "ipcl_gains", "must be >= 0, and not all 0")
         _positive(self, "affordance_sigma", "landmark_sigma", "landmark_max_distance", "drl_sigma")

@@ -44,8 +44,8 @@ class Rat:
         moved = (0.0, 0.0) if self._last_xy is None else (x - self._last_xy[0], y - self._last_xy[1])
         self._last_xy = (x, y)
         heading_index = int(round(theta / 45.0)) % N_DIRECTIONS
-        # Percept bearings are relative to the true heading; the model thinks in eight
-        # directions, so openings are snapped, and angles re-expressed against the snapped one.
+        # The model thinks in eight directions, so openings are snapped to 45 degrees; landmark
+        # and food bearings stay relative to the actual heading (the schemas code them finely).
         turns: dict[int, float] = {}
         for turn, clear in zip(percept.openings_deg, _pad(percept.opening_clearance_m,
                                                           len(percept.openings_deg))):

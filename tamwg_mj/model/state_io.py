@@ -10,6 +10,7 @@ from __future__ import annotations
 import io
 import json
 import os
+import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -112,14 +113,22 @@ def read_saved(folder: str | Path) -> tuple[dict[str, np.ndarray], dict[str, Any
     except FileNotFoundError as exc:
         raise UserError(f"saved model '{exc.filename}' not found: give the folder that "
                         "holds model.npz and model.json") from None
-    except (ValueError, json.JSONDecodeError) as exc:
-        raise UserError(f"saved model in '{folder}' is unreadable ({exc}); it may be truncated"
-                        ) from None
+    except (ValueError, OSError, EOFError, KeyError, zipfile.BadZipFile) as exc:
+        raise UserError(f"saved model in '{folder}' is unreadable ({type(exc).__name__}: {exc}); "
+                        "it may be truncated: rerun the experiment") from None
     version = meta.get("format_version")
     if version != FORMAT_VERSION:
         raise UserError(f"saved model in '{folder}' has format version {version}; this tamwg-mj "
                         f"reads version {FORMAT_VERSION}: rerun the experiment to make a new one")
     return arrays, meta
+
+
+def check_compatible(agent: Any, meta: dict[str, Any], folder: str | Path) -> None:
+    """A saved state fits only an agent built with the same parameters and landmarks."""
+    if meta.get("params") != to_dict(agent.params) or \
+            tuple(meta.get("landmarks", ())) != tuple(agent.landmark_names):
+        raise UserError(f"saved model in '{folder}' was made with other model parameters "
+                        "or another maze; load it with the config it was saved with")
 
 
 def restore_agent(agent: Any, arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> None:

@@ -18,7 +18,8 @@ from pathlib import Path
 from typing import Any
 
 from tamwg_mj.errors import UserError
-from tamwg_mj.model.state_io import atomic_write_bytes, read_saved, restore_agent, save_agent
+from tamwg_mj.model.state_io import (atomic_write_bytes, check_compatible, read_saved,
+                                    restore_agent, save_agent)
 
 FORMAT_VERSION = 1
 POINTER = "checkpoint.json"
@@ -68,20 +69,31 @@ def read_checkpoint(run_dir: Path, agent: Any) -> RunState:
         raise UserError(f"'{run_dir}' holds no checkpoint ({POINTER} missing): it is not a run "
                         "folder, or the run was killed before its first trial ended; start it "
                         "again with tamwg run --force") from None
-    except json.JSONDecodeError:
-        raise UserError(f"checkpoint pointer '{pointer_path}' is unreadable") from None
+    except (json.JSONDecodeError, UnicodeDecodeError):
+        raise UserError(f"checkpoint pointer '{pointer_path}' is unreadable: the run folder is "
+                        "damaged; start the run again with --force") from None
+    if not isinstance(pointer, dict) or not isinstance(pointer.get("folder"), str):
+        raise UserError(f"checkpoint pointer '{pointer_path}' names no checkpoint folder: the "
+                        "run folder is damaged; start the run again with --force")
     if pointer.get("format_version") != FORMAT_VERSION:
         raise UserError(f"checkpoint in '{run_dir}' has format version "
                         f"{pointer.get('format_version')}; this tamwg-mj reads version "
                         f"{FORMAT_VERSION}: rerun the experiment")
     folder = run_dir / pointer["folder"]
     arrays, meta = read_saved(folder)
+    check_compatible(agent, meta, folder)
     try:
         runner = json.loads((folder / "runner.json").read_text())
-    except (FileNotFoundError, json.JSONDecodeError):
-        raise UserError(f"checkpoint '{folder}' lacks a readable runner.json") from None
+        state = RunState(**runner["state"])
+    except (FileNotFoundError, json.JSONDecodeError, KeyError, TypeError):
+        raise UserError(f"checkpoint '{folder}' lacks a readable runner.json: the run folder "
+                        "is damaged; start the run again with --force") from None
     if runner.get("format_version") != FORMAT_VERSION:
         raise UserError(f"checkpoint '{folder}' has runner format version "
                         f"{runner.get('format_version')}; expected {FORMAT_VERSION}")
-    restore_agent(agent, arrays, meta)
-    return RunState(**runner["state"])
+    try:
+        restore_agent(agent, arrays, meta)
+    except (KeyError, ValueError) as exc:
+        raise UserError(f"checkpoint '{folder}' does not fit this model ({exc}): start the run "
+                        "again with --force") from None
+    return state

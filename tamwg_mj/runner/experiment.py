@@ -79,8 +79,12 @@ def run_experiment(cfg: RunConfig, out_dir: Path, *, world: TrialWorld | None = 
         state, records = RunState(), []
         atomic_write_bytes(out_dir / CONFIG_FILE, to_toml(cfg, "tamwg-mj run config").encode())
         trials_path.write_text("")
-    own_world = world is None
-    world = make_world(cfg) if world is None else world
+    resumed_at = state.trials_done if resume else None
+    # Wall time of the trials an earlier (killed) session ran, so totals cover the whole run.
+    prior_wall = sum(r.wall_time_s for r in records)
+    own_world = world is None and not state.finished
+    if world is None and not state.finished:
+        world = make_world(cfg)
     try:
         with trials_path.open("a") as fh:
             while state.phase_index < len(cfg.phase):
@@ -111,10 +115,11 @@ def run_experiment(cfg: RunConfig, out_dir: Path, *, world: TrialWorld | None = 
                     if phase_over:
                         break
     finally:
-        if own_world:
+        if own_world and world is not None:
             world.close()
     summary = summarise(records, cfg, state.phase_nodes,
-                        wall_time_s=time.perf_counter() - wall0, config=to_dict(cfg))
+                        wall_time_s=prior_wall + time.perf_counter() - wall0, config=to_dict(cfg))
+    summary["resumed_at_trial"] = resumed_at
     atomic_write_bytes(out_dir / "summary.json",
                        (json.dumps(summary, indent=2, sort_keys=True) + "\n").encode())
     return summary

@@ -65,7 +65,7 @@ class SeedOutcome:
 
 
 def worker_env() -> dict[str, str]:
-    env = dict(os.environ, **THREAD_ENV)
+    env = {**THREAD_ENV, **os.environ}    # the user's own settings win
     # The child must import this very package, wherever the parent was started from.
     root = str(Path(tamwg_mj.__file__).resolve().parents[1])
     env["PYTHONPATH"] = os.pathsep.join(p for p in (root, env.get("PYTHONPATH")) if p)

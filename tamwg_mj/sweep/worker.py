@@ -12,7 +12,8 @@ import os
 # pools of parallel workers oversubscribe the CPUs and a run gets ~20x slower.
 THREAD_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "LP_NUM_THREADS": "0",
               "MUJOCO_GL": "egl"}
-os.environ.update(THREAD_ENV)
+for _key, _value in THREAD_ENV.items():   # a user's own setting (e.g. MUJOCO_GL) wins
+    os.environ.setdefault(_key, _value)
 
 import argparse  # noqa: E402
 import json  # noqa: E402
