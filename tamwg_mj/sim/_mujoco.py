@@ -15,7 +15,7 @@ except Exception as exc:  # e.g. MUJOCO_GL=egl/osmesa whose system libraries are
     raise UserError(
         f"mujoco could not load its GL backend (MUJOCO_GL={os.environ.get('MUJOCO_GL')}: "
         f"{type(exc).__name__}); install libegl1 and libgl1-mesa-dri (apt-get install "
-        "libegl1 libgl1-mesa-dri), or run without rendering: --no-images / "
-        "MUJOCO_GL=disable") from None
+        "libegl1 libgl1-mesa-dri), or run without rendering: MUJOCO_GL=disable with "
+        "`tamwg drive --no-images`, or a run config with [perception] cameras = false") from None
 
 __all__ = ["mujoco"]

@@ -29,7 +29,8 @@ Arm = Literal["left", "right"]
 
 EGL_HELP = ("offscreen rendering failed (MUJOCO_GL={gl}: {exc}); install the EGL/Mesa "
             "libraries (apt-get install libegl1 libgl1-mesa-dri) and set MUJOCO_GL=egl before "
-            "mujoco is first imported, or run without rendering (e.g. tamwg drive --no-images)")
+            "mujoco is first imported, or run without rendering (tamwg drive --no-images; "
+            "tamwg run with a config holding [perception] cameras = false)")
 
 
 _EMPTY = np.zeros(0)
