@@ -11,7 +11,8 @@ from tamwg_mj.runner.trial import TrialRecord
 
 class Progress:
     def __init__(self, cfg: RunConfig, stream: TextIO) -> None:
-        self.total = sum(p.trials for p in cfg.phase)
+        self.phases = [(p.name, p.trials) for p in cfg.phase]
+        self.total = sum(n for _, n in self.phases)
         self.stream = stream
         self.done = 0
         self.phase_name = ""
@@ -20,6 +21,10 @@ class Progress:
 
     def phase(self, name: str) -> None:
         self.phase_name = name
+        # A phase may have ended early (habituation once both arms are seen): recount.
+        names = [n for n, _ in self.phases]
+        if name in names:
+            self.total = self.done + sum(n for _, n in self.phases[names.index(name):])
 
     def trial(self, rec: TrialRecord) -> None:
         self.done += 1
