@@ -80,6 +80,9 @@ def past_paths(paths: list[list[tuple[float, float]]]) -> rr.LineStrips2D:
 GraphKey = tuple[tuple[tuple[int, tuple[int, ...]], ...], int | None]
 
 
+GRAPH_UNITS_PER_M = 100.0
+
+
 def graph_key(wg: WorldGraphL) -> GraphKey:
     """What decides whether the graph must be re-logged: its nodes, arcs and current node."""
     return (tuple((nid, tuple(a.target for a in node.arcs.values()))
@@ -90,7 +93,10 @@ def graph_row(wg: WorldGraphL) -> dict:
     """The world graph laid out at the nodes' mean odometric positions, current node larger."""
     ids = list(wg.nodes)
     current = np.array([i == wg.current for i in ids], dtype=bool)
-    positions = flip([wg.nodes[i].position for i in ids]) if ids else np.zeros((0, 2), np.float32)
+    # The graph view draws nodes and labels at a fixed size in scene units: lay the nodes out
+    # in centimetres so that nodes half a metre apart do not pile up under one label.
+    positions = (GRAPH_UNITS_PER_M * flip([wg.nodes[i].position for i in ids]) if ids
+                 else np.zeros((0, 2), np.float32))
     colors = np.where(current[:, None], CURRENT_RGB, NODE_RGB).astype(np.uint8).reshape(-1, 3)
     edges = [(str(nid), str(arc.target)) for nid, node in wg.nodes.items()
              for arc in node.arcs.values() if arc.target in wg.nodes]
