@@ -34,8 +34,8 @@ from tamwg_mj.geometry import OPENING_DEPTH, TURNS_DEG
 MIN_RANGE_M = 0.02
 MAX_RANGE_M = 20.0
 MEDIAN_HALF_WINDOW = 2      # rays either side in the median filter
-SECTOR_HALF_DEG = 8.0       # rays this close to a direction vouch for it
-SECTOR_MIN_VALID = 0.6      # fraction of those that must be valid
+SECTOR_HALF_DEG = 12.0      # rays this close to a direction vouch for it (>= 4 of a 64-ray fan)
+SECTOR_MIN_VALID = 0.5      # fraction of those that must be valid (one lost ray is tolerated)
 ORIENTATION_REACH_M = 3.0  # far points are sparse; near walls decide the orientation
 SPIKE_ABS_M = 0.05          # a reading further than this (+ SPIKE_REL of the median) from
 SPIKE_REL = 0.1             # its neighbours' median is a spike
