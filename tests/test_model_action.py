@@ -1,6 +1,7 @@
 """MotivationalS and ActionSelectionS [paper 2.3, 3.16, 3.17]."""
 
 import numpy as np
+import pytest
 
 from tamwg_mj.model.motivation import ActionSelectionS, MotivationalS, action_affordances
 from tamwg_mj.model.params import ActionParams, TAMParams, WGParams
@@ -11,8 +12,20 @@ def _mot(noise=0.0, seed=0):
                          2.0, np.random.default_rng(seed))
 
 
-def test_total_input_is_the_sum_of_fields():
-    f = _mot(noise=0.2)([90, -90, 180], 2, np.arange(8) / 10, np.ones(8) / 5, 90.0, 0.8)
+def test_fields_sit_where_the_paper_puts_them():
+    # North (2), left and right afforded, food seen to the left, TAM expects west (4), WG east.
+    tam = np.zeros(8)
+    tam[4] = 0.7
+    wg = np.zeros(8)
+    wg[0] = 0.4
+    f = _mot(noise=0.2)([90, -90, 180], 2, tam, wg, 90.0, 0.8)
+    assert np.argmax(f.af) in (22, 58) and f.af[4] == 0.0      # no U-turn bump: not the only way
+    assert np.argmax(f.st) == 22 and f.st.max() == pytest.approx(0.6 * 0.8)
+    assert np.argmax(f.re_tam) == 22 and f.re_tam.max() == pytest.approx(0.7)
+    assert np.argmax(f.re_wg) == 58 and f.re_wg.max() == pytest.approx(0.4)
+    for noise in (f.noise_tam, f.noise_wg):
+        assert noise.min() >= 0.0 and noise.max() <= 0.2 and noise.std() > 0
+    assert not np.array_equal(f.noise_tam, f.noise_wg)
     assert np.allclose(f.total, f.af + f.st + f.re_tam + f.noise_tam + f.re_wg + f.noise_wg)
 
 

@@ -38,12 +38,20 @@ def test_pixel_bearing_sign_and_inverse():
     assert bearing_to_u(front, u_to_bearing_deg(front, 37.3)) == pytest.approx(37.3)
 
 
-@pytest.mark.parametrize("bearing", [0.0, 25.0, -40.0, 75.0, -100.0, 130.0, -150.0])
-@pytest.mark.parametrize("distance", [0.8, 1.6, 2.5, 4.0])
+def _outside_cases():
+    """(bearing, distance) pairs whose post stands outside the maze and its walls."""
+    cases = []
+    for bearing in (0.0, 25.0, -40.0, 75.0, -100.0, 130.0, -150.0):
+        for distance in (0.8, 1.6, 2.5, 4.0):
+            post = _post(bearing, distance)
+            if not MAZE.inside(post.x, post.y, margin=-(post.radius + MAZE.wall_thickness)):
+                cases.append((bearing, distance))
+    return cases
+
+
+@pytest.mark.parametrize("bearing,distance", _outside_cases())
 def test_post_bearing_and_distance(bearing, distance):
     post = _post(bearing, distance)
-    if MAZE.inside(post.x, post.y, margin=-(post.radius + MAZE.wall_thickness)):
-        pytest.skip("the post would stand in a corridor or wall")
     p = _see([post])
     seen = p.landmark("red")
     assert seen is not None, p
