@@ -200,6 +200,9 @@ def test_resume_of_a_finished_run_says_so_and_keeps_whole_run_wall_time(tmp_path
     assert main(["run", "--resume", str(out), "--quiet"]) == 0
     assert "already complete" in capsys.readouterr().err
     again = json.loads((out / "summary.json").read_text())
-    assert again["totals"]["wall_time_s"] >= sum(
-        json.loads(line)["wall_time_s"] for line in (out / "trials.jsonl").read_text().splitlines())
+    # Bookkeeping, not speed: the resumed summary's total still counts the earlier trials.
+    earlier = sum(json.loads(line)["wall_time_s"]
+                  for line in (out / "trials.jsonl").read_text().splitlines())
+    uncounted = earlier - again["totals"]["wall_time_s"]
+    assert uncounted <= 0
     assert again["phases"] == first["phases"]
