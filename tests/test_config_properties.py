@@ -52,9 +52,9 @@ def _starts(cfg) -> None:
 
     mujoco.MjModel.from_xml_string(build_xml(cfg.maze, cfg.robot))
     agent = TamWgAgent(cfg.model, cfg.maze, cfg.seed)
-    world = KinematicWorld(cfg.maze, dataclasses.replace(cfg.trial, max_decisions=3),
-                           cfg.robot.reach_radius)
-    run_trial(world, agent, cfg.maze, PhaseConfig("check", 1, "left"), cfg.trial,
+    world = KinematicWorld(cfg.maze, cfg.robot.reach_radius)
+    short = dataclasses.replace(cfg.trial, max_decisions=3)   # a start, not a whole trial
+    run_trial(world, agent, cfg.maze, PhaseConfig("check", 1, "left"), short,
               phase_trial=1, trial=1)
 
 

@@ -42,7 +42,7 @@ BAD = {
     "food_colour_for_post": ("[maze]\n" + posts(c1="green"), "colour"),
     "unknown_key": ("[maze]\narm_lenght = 1.0\n", "did you mean 'arm_length'"),
     "wrong_type": ("[maze]\narm_length = \"long\"\n", "maze.arm_length"),
-    "typo_table": ("[mazes]\narm_length = 1.0\n", "did you mean '[maze]'"),
+    "typo_table": ("[mazes]\narm_length = 1.0\n", "did you mean 'maze'"),
     "robot_wheels_stick_out": ("[robot]\nwheel_base = 0.3\n", "robot.wheel_base"),
     "robot_rays_hit_wheels": ("[robot]\nrange_height_m = 0.05\n", "robot.range_height_m"),
     "controller_negative_gain": ("[controller]\nturn_kp = -1.0\n", "controller.turn_kp"),
@@ -72,8 +72,12 @@ def test_missing_config_file(tmp_path, capsys):
     assert len(err) == 1 and "not found" in err[0]
 
 
-def test_other_commands_tables_are_left_alone(write_toml, tmp_path):
-    cfg = write_toml("[model]\nanything = 1\n[maze]\narm_length = 1.2\n")
+def test_one_config_file_serves_every_command(tmp_path):
+    """build-assets and drive read the same run config as tamwg run (its maze, robot and
+    controller tables), so the full default config is accepted as it is."""
+    from pathlib import Path
+
+    cfg = Path(__file__).resolve().parent.parent / "configs" / "default.toml"
     out = tmp_path / "m.xml"
     assert main(["build-assets", "--config", str(cfg), "--out", str(out)]) == 0
     assert out.read_text().startswith("<mujoco")

@@ -19,7 +19,7 @@ MAZE = MazeConfig()
 
 
 def _trials(agent, food, n, world=None):
-    world = world or KinematicWorld(MAZE, TrialConfig(), 0.2)
+    world = world or KinematicWorld(MAZE, 0.2)
     phase = PhaseConfig("p", n, food)
     return [dataclasses.replace(run_trial(world, agent, MAZE, phase, TrialConfig(),
                                           phase_trial=k + 1, trial=k + 1), wall_time_s=0.0)
@@ -35,7 +35,7 @@ def test_same_seed_same_behaviour_other_seed_other_weights():
 
 def test_decision_carries_every_module_activity():
     agent = TamWgAgent(ModelParams(), MAZE, 0)
-    world = KinematicWorld(MAZE, TrialConfig(), 0.2)
+    world = KinematicWorld(MAZE, 0.2)
     world.start_trial(food_arm="left", start_pose=MAZE.start)
     agent.reset_trial()
     d = agent.step(world.sense().percept, MAZE.start)

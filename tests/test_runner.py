@@ -23,7 +23,7 @@ def test_stuck_robot_times_out_and_the_run_goes_on(tmp_path):
     cfg = dataclasses.replace(cfg, phase=(PhaseConfig("habituation", 2, "none"),
                                           PhaseConfig("training", 1, "left")),
                               trial=dataclasses.replace(cfg.trial, max_decisions=6))
-    world = StuckWorld(cfg.maze, cfg.trial, cfg.robot.reach_radius)
+    world = StuckWorld(cfg.maze, cfg.robot.reach_radius)
     summary = run_experiment(cfg, tmp_path, world=world)
     recs = [json.loads(line) for line in (tmp_path / "trials.jsonl").read_text().splitlines()]
     assert [r["outcome"] for r in recs] == ["timeout"] * 3
@@ -35,7 +35,7 @@ def test_sim_time_limit_ends_a_trial(tmp_path):
     cfg = load_run_config(None, {"world": "kinematic"})
     cfg = dataclasses.replace(cfg, phase=(PhaseConfig("p", 1, "none"),),
                               trial=dataclasses.replace(cfg.trial, max_trial_sim_s=5.0))
-    world = StuckWorld(cfg.maze, cfg.trial, cfg.robot.reach_radius)
+    world = StuckWorld(cfg.maze, cfg.robot.reach_radius)
     run_experiment(cfg, tmp_path, world=world)
     rec = json.loads((tmp_path / "trials.jsonl").read_text())
     assert rec["outcome"] == "timeout" and rec["decisions"] == 4

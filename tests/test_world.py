@@ -10,7 +10,9 @@ import pytest
 from tamwg_mj.config.maze import wrap_deg
 from tamwg_mj.geometry import maze_segments, ray_distances
 from tamwg_mj.sim import names
-from tamwg_mj.sim.cameras import CAMERA_HFOV_DEG, bearing_deg, camera_infos, fovy_deg
+from perception.camera import RIG_HFOV_DEG as CAMERA_HFOV_DEG
+from perception.camera import u_to_bearing_deg as bearing_deg
+from tamwg_mj.sim.cameras import camera_infos, fovy_deg
 from tamwg_mj.config.robot import RobotConfig
 
 POSES = [(0.0, 0.25, 90.0), (0.1, 1.0, 30.0), (0.0, 2.25, -135.0), (-1.2, 2.3, 180.0),

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from tamwg_mj.commands._configs import load_world_configs
+from tamwg_mj.config.run import load_run_config
 from tamwg_mj.errors import UserError
 
 
@@ -37,7 +37,8 @@ def run(args: argparse.Namespace) -> int:
     from tamwg_mj.config.maze import MazeConfig
     from tamwg_mj.config.robot import RobotConfig
 
-    maze, robot, _ = load_world_configs(args.config)
+    cfg = load_run_config(args.config)
+    maze, robot = cfg.maze, cfg.robot
     if args.out is None and (maze != MazeConfig() or robot != RobotConfig()):
         raise UserError("the committed asset is built from the default configs; give --out "
                         "to write the MJCF of a custom --config elsewhere")

@@ -14,7 +14,7 @@ import math
 import time
 from pathlib import Path
 
-from tamwg_mj.commands._configs import load_world_configs
+from tamwg_mj.config.run import load_run_config
 from tamwg_mj.config.maze import MazeConfig
 from tamwg_mj.errors import UserError
 
@@ -143,7 +143,8 @@ def run(args: argparse.Namespace) -> int:
     import os
     import sys
 
-    maze, robot, controller = load_world_configs(args.config)
+    cfg = load_run_config(args.config)
+    maze, robot, controller = cfg.maze, cfg.robot, cfg.controller
     if args.no_images and "mujoco" not in sys.modules:
         os.environ["MUJOCO_GL"] = "disable"  # no GL libraries needed at all
     try:

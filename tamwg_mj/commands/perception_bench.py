@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from tamwg_mj.commands._configs import load_world_configs
+from tamwg_mj.config.run import load_run_config
 from tamwg_mj.config.maze import ROBOT_RADIUS, MazeConfig, wrap_deg
 from tamwg_mj.errors import UserError
 from tamwg_mj.geometry import ideal_openings
@@ -255,6 +255,7 @@ def run_bench(maze: MazeConfig, robot, n: int, seed: int) -> dict:
 def main(args: argparse.Namespace) -> int:
     if args.poses < 1:
         raise UserError(f"--poses {args.poses}: must be >= 1")
-    maze, robot, _ = load_world_configs(args.config)
+    cfg = load_run_config(args.config)
+    maze, robot = cfg.maze, cfg.robot
     print(json.dumps(run_bench(maze, robot, args.poses, args.seed), indent=2))
     return 0

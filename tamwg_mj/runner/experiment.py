@@ -35,7 +35,7 @@ def make_world(cfg: RunConfig) -> TrialWorld:
     """The world the config asks for."""
     if cfg.world == "kinematic":
         from tamwg_mj.worlds.kinematic import KinematicWorld
-        return KinematicWorld(cfg.maze, cfg.trial, cfg.robot.reach_radius)
+        return KinematicWorld(cfg.maze, cfg.robot.reach_radius)
     from tamwg_mj.worlds.physics import PhysicsWorld
     return PhysicsWorld(cfg)
 

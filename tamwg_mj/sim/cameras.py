@@ -25,8 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from perception.camera import (RIG_HFOV_DEG, RIG_YAWS_DEG, CameraModel, default_cameras,
-                               u_to_bearing_deg)
+from perception.camera import CameraModel, default_cameras
 from tamwg_mj.config.maze import wrap_deg
 from tamwg_mj.config.robot import RobotConfig
 
@@ -34,8 +33,6 @@ from tamwg_mj.config.robot import RobotConfig
 # exactly the CameraModel it consumes (same fields: name, yaw_deg, hfov_deg, width, height,
 # fx, fy, cx, cy, height_m).
 CameraInfo = CameraModel
-CAMERA_HFOV_DEG = RIG_HFOV_DEG
-CAMERA_YAWS_DEG = RIG_YAWS_DEG
 
 
 def camera_infos(robot: RobotConfig) -> tuple[CameraInfo, ...]:
@@ -46,12 +43,6 @@ def camera_infos(robot: RobotConfig) -> tuple[CameraInfo, ...]:
 def fovy_deg(cam: CameraInfo) -> float:
     """MuJoCo's vertical field of view for a camera's intrinsics."""
     return math.degrees(2 * math.atan((cam.height / 2) / cam.fy))
-
-
-def bearing_deg(cam: CameraInfo, u: float | np.ndarray) -> float | np.ndarray:
-    """Bearing (deg, relative to the heading, CCW positive) at continuous column ``u``
-    (the centre of pixel column j is u = j + 0.5)."""
-    return u_to_bearing_deg(cam, u)
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,6 @@ import math
 import numpy as np
 
 from tamwg_mj.config.maze import ROBOT_RADIUS, MazeConfig, wrap_deg
-from tamwg_mj.config.run import TrialConfig
 from tamwg_mj.geometry import ideal_percept, maze_segments, ray_distances
 from tamwg_mj.model.agent import Decision
 from tamwg_mj.worlds.base import ActResult, Sensed
@@ -25,9 +24,8 @@ NOMINAL_TURN_RATE = 120.0    # deg/s
 class KinematicWorld:
     """Discrete steps in the exact maze geometry."""
 
-    def __init__(self, maze: MazeConfig, trial: TrialConfig, reach_radius: float) -> None:
+    def __init__(self, maze: MazeConfig, reach_radius: float) -> None:
         self.maze = maze
-        self.trial = trial
         self.reach_radius = reach_radius
         self.segments = maze_segments(maze)
         self.pose = tuple(maze.start)

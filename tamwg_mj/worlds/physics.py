@@ -36,20 +36,17 @@ class PhysicsWorld:
         self.world = World(cfg.maze, cfg.robot)
         self.executor = MotionExecutor(self.world, cfg.controller,
                                        wheel_base_m=cfg.robot.wheel_base)
-        self.trial_no = 0
-        self.fault_rng = np.random.default_rng(np.random.SeedSequence([cfg.seed, 0xFA]))
+        self.fault_rng = np.random.default_rng(np.random.SeedSequence([cfg.seed, 0, 0xFA]))
         self.slip = OdometrySlip(cfg.faults.wheel_slip)
         self.timer = StageTimer()
 
     def start_trial(self, *, food_arm: str | None, start_pose: tuple[float, float, float],
                     trial: int) -> None:
-        self.trial_no = trial
         # Each trial's sensor noise comes from (seed, trial): a resumed run draws the same.
         seed = int(np.random.SeedSequence([self.cfg.seed, trial]).generate_state(1)[0])
         self.world.reset(seed=seed, start_pose=start_pose)
         self.world.set_food(food_arm)
-        self.fault_rng = np.random.default_rng(np.random.SeedSequence([self.cfg.seed, self.trial_no,
-                                                                        0xFA]))
+        self.fault_rng = np.random.default_rng(np.random.SeedSequence([self.cfg.seed, trial, 0xFA]))
         self.slip.reset()
 
     def sense(self) -> Sensed:
