@@ -68,9 +68,9 @@ def bare_model_step_ms(cfg: RunConfig, steps: int, repeats: int = 7) -> dict[str
     the median shows what the machine's other load adds.
     """
     from tamwg_mj.geometry import ideal_percept
-    from tamwg_mj.model.agent import TamWgAgent
+    from tamwg_mj.runner.experiment import build_agent
 
-    agent = TamWgAgent(cfg.model, cfg.maze, cfg.seed)
+    agent = build_agent(cfg)
     x, y, h = cfg.maze.start
     poses = [(x, y + 0.5 * k, h) for k in range(4)]
     percepts = [ideal_percept(cfg.maze, p, None) for p in poses]
@@ -131,7 +131,8 @@ def main(args: argparse.Namespace) -> int:
     stages["other"] = max(0.0, wall - sum(stages.values()))
     totals = summary["totals"]
     out = {
-        "world": cfg.world, "seed": cfg.seed, "trials": totals["trials"],
+        "world": cfg.world, "fdl_backend": cfg.fdl_backend, "seed": cfg.seed,
+        "trials": totals["trials"],
         "decisions": totals["decisions"], "wall_time_s": round(wall, 3),
         "sim_time_s": totals["sim_time_s"],
         "sim_s_per_wall_s": round(totals["sim_time_s"] / wall, 2),

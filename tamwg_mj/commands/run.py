@@ -18,6 +18,9 @@ def add_run_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, help="random seed (overrides the config)")
     p.add_argument("--world", choices=("physics", "kinematic"),
                    help="physics: the MuJoCo robot (default); kinematic: the NSL-like reference")
+    p.add_argument("--fdl-backend", choices=("numba", "numpy"),
+                   help="feature detector layers: numba (compiled, default) or numpy (the "
+                   "reference code)")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -36,7 +39,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def config_from_args(args: argparse.Namespace) -> RunConfig:
-    return load_run_config(args.config, {"seed": args.seed, "world": args.world})
+    return load_run_config(args.config, {"seed": args.seed, "world": args.world,
+                                         "fdl_backend": args.fdl_backend})
 
 
 def prepare_out_dir(out: Path, force: bool) -> None:
@@ -60,9 +64,9 @@ def main(args: argparse.Namespace) -> int:
     from tamwg_mj.runner.experiment import resume_config, run_experiment
 
     if args.resume is not None:
-        if args.config or args.seed is not None or args.world or args.force:
+        if args.config or args.seed is not None or args.world or args.fdl_backend or args.force:
             raise UserError("--resume takes the config, seed and world from the run folder; "
-                            "drop --config/--seed/--world/--force")
+                            "drop --config/--seed/--world/--fdl-backend/--force")
         if args.record is not None:
             raise UserError("--record cannot be combined with --resume (the recording would "
                             "hold only the resumed trials); record a fresh run instead")

@@ -92,6 +92,7 @@ class FaultConfig:
 class RunConfig:
     seed: int = 0                  # every random draw of the run follows from it
     world: Literal["physics", "kinematic"] = "physics"  # physics: MuJoCo robot; kinematic: NSL-like reference
+    fdl_backend: Literal["numba", "numpy"] = "numba"  # feature detector layers: compiled, or the numpy reference
     maze: MazeConfig = field(default_factory=MazeConfig)
     model: ModelParams = field(default_factory=ModelParams)
     trial: TrialConfig = field(default_factory=TrialConfig)
@@ -106,6 +107,8 @@ class RunConfig:
                 f"must be an integer >= 0, got {self.seed!r}")
         require(self.world in ("physics", "kinematic"), "world",
                 f"must be 'physics' or 'kinematic', got {self.world!r}")
+        require(self.fdl_backend in ("numba", "numpy"), "fdl_backend",
+                f"must be 'numba' or 'numpy', got {self.fdl_backend!r}")
         require(len(self.phase) >= 1, "phase", "the protocol needs at least one [[phase]]")
         names = [p.name for p in self.phase]
         require(len(set(names)) == len(names), "phase", f"phase names repeat: {names}")

@@ -17,7 +17,7 @@ from perception.percept import Percept
 from tamwg_mj.config.maze import MazeConfig
 from tamwg_mj.model.affordances_sl import AffordancesSL
 from tamwg_mj.model.drive import Drive
-from tamwg_mj.model.fdl import FeatureDetectorLayer, InputPCL
+from tamwg_mj.model.fdl import FdlKernel, FeatureDetectorLayer, InputPCL
 from tamwg_mj.model.motivation import ActionSelectionS, MotivationalS, direction_to_heading
 from tamwg_mj.model.params import N_CELLS, ModelParams
 from tamwg_mj.model.rat import Rat
@@ -53,7 +53,10 @@ def maze_bounds(maze: MazeConfig) -> tuple[float, float, float, float]:
 class TamWgAgent:
     """The TAM-WG model."""
 
-    def __init__(self, params: ModelParams, maze: MazeConfig, seed: int) -> None:
+    def __init__(self, params: ModelParams, maze: MazeConfig, seed: int, *,
+                 fdl_kernel: FdlKernel | None = None) -> None:
+        """``fdl_kernel``: a compiled step for the feature detector layers (tamwg_mj.accel);
+        None runs the numpy reference code."""
         self.params = params
         self.landmark_names = tuple(p.colour for p in maze.posts)
         self.start_xy = (maze.start[0], maze.start[1])
@@ -62,22 +65,25 @@ class TamWgAgent:
         self.rng = np.random.default_rng(seeds[1])       # the model's noise at run time
         f, s = params.fdl, params.schema
         n_lm = len(self.landmark_names)
+
+        def fdl(name: str, n_in: int) -> FeatureDetectorLayer:
+            return FeatureDetectorLayer(name, n_in, f, init_rng, fdl_kernel)
+
         # --- the 17 modules, by their paper names ---------------------------------------------
         self.Rat = Rat()
         self.Drive = Drive(params.drive)
         self.AffordancesPS = AffordancesPS(s)
-        self.AffordancesFDL = FeatureDetectorLayer("AffordancesFDL", N_CELLS, f, init_rng)
+        self.AffordancesFDL = fdl("AffordancesFDL", N_CELLS)
         self.AffordancesSL = AffordancesSL(params.tam, f.units)
         self.WallsPS = WallsPS()
-        self.WallsFDL = FeatureDetectorLayer("WallsFDL", N_CELLS, f, init_rng)
+        self.WallsFDL = fdl("WallsFDL", N_CELLS)
         self.DynamicRL = DynamicRL(s, maze_bounds(maze))
-        self.PathIntFDL = FeatureDetectorLayer("PathIntFDL", s.drl_size ** 2, f, init_rng)
+        self.PathIntFDL = fdl("PathIntFDL", s.drl_size ** 2)
         self.LandmarksPS = LandmarksPS(s, self.landmark_names)
-        self.LandmarksFDL = [FeatureDetectorLayer(f"LandmarksFDL{k + 1}", 2 * N_CELLS, f, init_rng)
-                             for k in range(n_lm)]
-        self.LandmarksL = FeatureDetectorLayer("LandmarksL", n_lm * f.units, f, init_rng)
+        self.LandmarksFDL = [fdl(f"LandmarksFDL{k + 1}", 2 * N_CELLS) for k in range(n_lm)]
+        self.LandmarksL = fdl("LandmarksL", n_lm * f.units)
         self.InputPCL = InputPCL(s.ipcl_gains)
-        self.PlaceCellL = FeatureDetectorLayer("PlaceCellL", 3 * f.units, f, init_rng)
+        self.PlaceCellL = fdl("PlaceCellL", 3 * f.units)
         self.WorldGraphL = WorldGraphL(params.wg, f.units)
         self.MotivationalS = MotivationalS(params.action, params.tam, params.wg,
                                            s.affordance_sigma, self.rng)

@@ -14,16 +14,25 @@ active inputs to winning units are touched (the sums follow from the raw activat
 
 from __future__ import annotations
 
+from typing import Callable
+
 import numpy as np
 
 from tamwg_mj.model.params import FDLParams
+
+# A compiled stand-in for FeatureDetectorLayer's numpy step (tamwg_mj.accel):
+# kernel(w, colsum, x_float32, hoods, winners, gain, rank_codes, learn, y_out) writes y_out and,
+# when learning, updates w and colsum in place exactly as __call__ below does.
+FdlKernel = Callable[..., None]
 
 
 class FeatureDetectorLayer:
     """Competitive layer with normalised Hebbian learning."""
 
-    def __init__(self, name: str, n_in: int, params: FDLParams, rng: np.random.Generator) -> None:
+    def __init__(self, name: str, n_in: int, params: FDLParams, rng: np.random.Generator,
+                 kernel: FdlKernel | None = None) -> None:
         self.name = name
+        self.kernel = kernel
         self.n_in = n_in
         self.n_out = params.units
         self.hoods = params.neighbourhoods
@@ -49,6 +58,13 @@ class FeatureDetectorLayer:
         return self.w / self.colsum[None, :]
 
     def __call__(self, x: np.ndarray, learn: bool = True) -> np.ndarray:
+        if self.kernel is not None:
+            y = np.zeros(self.n_out)
+            self.kernel(self.w, self.colsum, np.ascontiguousarray(np.ravel(x), dtype=np.float32),
+                        self.hoods, self.winners, self._gain, self._rank_codes,
+                        bool(learn and self.rate > 0), y)
+            self.output = y
+            return y
         x = np.asarray(x, dtype=np.float32).ravel()
         active = np.flatnonzero(x > 0)
         if active.size == 0:

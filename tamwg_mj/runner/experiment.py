@@ -15,6 +15,7 @@ import time
 from pathlib import Path
 from typing import Callable
 
+from tamwg_mj.accel import fdl_kernel
 from tamwg_mj.config.dump import to_toml
 from tamwg_mj.config.loader import to_dict
 from tamwg_mj.config.run import RunConfig, load_run_config
@@ -62,6 +63,11 @@ def _line(rec: TrialRecord) -> str:
     return json.dumps(dataclasses.asdict(rec), sort_keys=True) + "\n"
 
 
+def build_agent(cfg: RunConfig) -> TamWgAgent:
+    """The model of a run, on the feature detector backend the config names."""
+    return TamWgAgent(cfg.model, cfg.maze, cfg.seed, fdl_kernel=fdl_kernel(cfg.fdl_backend))
+
+
 def run_experiment(cfg: RunConfig, out_dir: Path, *, world: TrialWorld | None = None,
                    on_trial: TrialHook | None = None, on_step: StepHook | None = None,
                    on_phase: Callable[[str], None] | None = None,
@@ -69,7 +75,7 @@ def run_experiment(cfg: RunConfig, out_dir: Path, *, world: TrialWorld | None = 
     """Run the whole protocol (or the rest of it, with ``resume``); returns the summary."""
     out_dir.mkdir(parents=True, exist_ok=True)
     wall0 = time.perf_counter()
-    agent = TamWgAgent(cfg.model, cfg.maze, cfg.seed)
+    agent = build_agent(cfg)
     trials_path = out_dir / TRIALS_FILE
     if resume:
         state = read_checkpoint(out_dir, agent)

@@ -1,0 +1,27 @@
+"""Compiled kernels for the model's hot loops, kept outside the pure-numpy model core.
+
+The core (``tamwg_mj.model``) is the reference: it imports nothing but numpy and defines what
+each kernel must compute. A kernel here computes the same thing faster and is injected by the
+runner (``fdl_backend`` in the run config); tests check it against the reference.
+"""
+
+from __future__ import annotations
+
+from tamwg_mj.errors import UserError
+from tamwg_mj.model.fdl import FdlKernel
+
+FDL_BACKENDS = ("numba", "numpy")
+
+
+def fdl_kernel(backend: str) -> FdlKernel | None:
+    """The feature detector kernel for ``backend``; None means the core's numpy code."""
+    if backend == "numpy":
+        return None
+    if backend != "numba":
+        raise UserError(f"fdl_backend = {backend!r}: must be one of {', '.join(FDL_BACKENDS)}")
+    try:
+        from tamwg_mj.accel.fdl_numba import fdl_step
+    except ImportError as exc:
+        raise UserError(f"fdl_backend = \"numba\" needs numba ({exc}); install it with "
+                        "'pip install numba' or set fdl_backend = \"numpy\"") from None
+    return fdl_step

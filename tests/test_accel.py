@@ -1,0 +1,96 @@
+"""The compiled feature detector step (tamwg_mj.accel) against the numpy reference."""
+
+import builtins
+import json
+
+import numpy as np
+import pytest
+
+from tamwg_mj.accel import fdl_kernel
+from tamwg_mj.config.run import load_run_config
+from tamwg_mj.errors import UserError
+from tamwg_mj.model.fdl import FeatureDetectorLayer
+from tamwg_mj.model.params import FDLParams
+from tamwg_mj.runner.experiment import run_experiment
+
+KERNEL = fdl_kernel("numba")
+
+
+def _pair(n_in, seed=0, **kw):
+    """The same layer twice: numpy reference and compiled kernel."""
+    params = FDLParams(**kw)
+    ref = FeatureDetectorLayer("ref", n_in, params, np.random.default_rng(seed))
+    fast = FeatureDetectorLayer("fast", n_in, params, np.random.default_rng(seed), KERNEL)
+    return ref, fast
+
+
+def _patterns(n_in, k, steps, seed):
+    rng = np.random.default_rng(seed)
+    for _ in range(steps):
+        x = np.zeros(n_in)
+        x[rng.choice(n_in, k, replace=False)] = rng.random(k) + 0.05
+        yield x
+
+
+@pytest.mark.parametrize("n_in,k", [(80, 12), (160, 30), (1200, 300), (2500, 115)])
+def test_kernel_steps_as_the_numpy_layer(n_in, k):
+    ref, fast = _pair(n_in, learning_rate=0.01)   # 10x the default rate: learning shows
+    for x in _patterns(n_in, k, 60, seed=n_in):
+        assert np.array_equal(fast(x), ref(x))     # same winners, same rank codes
+    assert np.allclose(fast.w, ref.w, rtol=1e-6, atol=0)
+    assert np.allclose(fast.colsum, ref.colsum, rtol=1e-6, atol=0)
+    assert not np.allclose(ref.w, _pair(n_in)[0].w)   # the weights did learn
+
+
+def test_kernel_breaks_ties_by_index_like_the_stable_sort():
+    ref, fast = _pair(80)
+    for layer in (ref, fast):                      # every unit equally connected
+        layer.w[...] = 1.0
+        layer.colsum[...] = 80.0
+    x = np.zeros(80)
+    x[:5] = 1.0
+    y_ref, y_fast = ref(x, learn=False), fast(x, learn=False)
+    assert np.array_equal(y_fast, y_ref)
+    assert np.array_equal(np.flatnonzero(y_fast[:80]), np.arange(20))   # first 20 win
+    assert y_fast[0] == 1.0 and y_fast[19] == 0.05
+
+
+def test_kernel_no_input_no_output_no_learning():
+    _, fast = _pair(80)
+    w, colsum = fast.w.copy(), fast.colsum.copy()
+    assert not fast(np.zeros(80)).any()
+    assert np.array_equal(fast.w, w) and np.array_equal(fast.colsum, colsum)
+
+
+def test_kernel_learn_false_leaves_weights():
+    _, fast = _pair(160)
+    w = fast.w.copy()
+    fast(next(_patterns(160, 20, 1, 0)), learn=False)
+    assert np.array_equal(fast.w, w)
+
+
+def test_both_backends_run_the_kinematic_paper_alike(tmp_path):
+    runs = {}
+    for backend in ("numba", "numpy"):
+        cfg = load_run_config(None, {"seed": 3, "world": "kinematic", "fdl_backend": backend})
+        run_experiment(cfg, tmp_path / backend)
+        runs[backend] = [{k: v for k, v in json.loads(line).items() if k != "wall_time_s"}
+                         for line in (tmp_path / backend / "trials.jsonl").read_text().split("\n")
+                         if line]
+    assert runs["numba"] == runs["numpy"]
+
+
+def test_backend_names_and_a_missing_numba(monkeypatch):
+    assert fdl_kernel("numpy") is None
+    with pytest.raises(UserError, match="must be one of"):
+        fdl_kernel("cuda")
+    real_import = builtins.__import__
+
+    def no_numba(name, *args, **kw):
+        if name == "numba" or name.startswith("tamwg_mj.accel.fdl_numba"):
+            raise ImportError("No module named 'numba'")
+        return real_import(name, *args, **kw)
+
+    monkeypatch.setattr(builtins, "__import__", no_numba)
+    with pytest.raises(UserError, match="pip install numba.*fdl_backend = \"numpy\""):
+        fdl_kernel("numba")
