@@ -7,6 +7,8 @@ runner (``fdl_backend`` in the run config); tests check it against the reference
 
 from __future__ import annotations
 
+import numpy as np
+
 from tamwg_mj.errors import UserError
 from tamwg_mj.model.fdl import FdlKernel
 
@@ -24,4 +26,13 @@ def fdl_kernel(backend: str) -> FdlKernel | None:
     except ImportError as exc:
         raise UserError(f"fdl_backend = \"numba\" needs numba ({exc}); install it with "
                         "'pip install numba' or set fdl_backend = \"numpy\"") from None
+    _warm_up(fdl_step)
     return fdl_step
+
+
+def _warm_up(kernel: FdlKernel) -> None:
+    """Compile (or load from numba's cache) now, with the argument types the layers pass, so
+    that the first model step costs what the others do."""
+    w = np.ones((2, 5), dtype=np.float32)
+    kernel(w, w.sum(axis=0, dtype=np.float64), np.ones(2, dtype=np.float32), 1, 1,
+           np.ones(1, dtype=np.float32), np.ones(1), True, np.zeros(5))
