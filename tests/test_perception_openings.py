@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import os
+import zlib
 
 import numpy as np
 import pytest
@@ -48,7 +49,10 @@ def _forward_truth(pose):
 @pytest.mark.parametrize("fans", [False, True])
 @pytest.mark.parametrize("name,pose,snapped", VARIANTS, ids=[v[0] for v in VARIANTS])
 def test_openings_exact(name, pose, snapped, sigma, fans):
-    ranges, angles = synth.scan(MAZE, pose, sigma=sigma, seed=hash(name) % 1000, fans=fans)
+    # crc32, not hash(): str hashes change from process to process (PYTHONHASHSEED), which
+    # made this test draw new noise on every run.
+    ranges, angles = synth.scan(MAZE, pose, sigma=sigma, seed=zlib.crc32(name.encode()) % 1000,
+                                fans=fans)
     scan = detect_openings(ranges, angles)
     turns, clear = exact_openings(pose[0], pose[1], snapped)
     assert scan.openings_deg == turns

@@ -7,12 +7,23 @@ runner (``fdl_backend`` in the run config); tests check it against the reference
 
 from __future__ import annotations
 
+import importlib.util
+
 import numpy as np
 
 from tamwg_mj.errors import UserError
 from tamwg_mj.model.fdl import FdlKernel
 
 FDL_BACKENDS = ("numba", "numpy")
+_NO_NUMBA = ("fdl_backend = \"numba\" needs numba ({why}); install it with 'pip install numba' "
+             "or set fdl_backend = \"numpy\"")
+
+
+def check_backend(backend: str) -> None:
+    """Fail before a command writes anything when ``backend`` cannot run here (cheap: it
+    looks for numba without importing it)."""
+    if backend == "numba" and importlib.util.find_spec("numba") is None:
+        raise UserError(_NO_NUMBA.format(why="it is not installed"))
 
 
 def fdl_kernel(backend: str) -> FdlKernel | None:
@@ -24,8 +35,7 @@ def fdl_kernel(backend: str) -> FdlKernel | None:
     try:
         from tamwg_mj.accel.fdl_numba import fdl_step
     except ImportError as exc:
-        raise UserError(f"fdl_backend = \"numba\" needs numba ({exc}); install it with "
-                        "'pip install numba' or set fdl_backend = \"numpy\"") from None
+        raise UserError(_NO_NUMBA.format(why=exc)) from None
     _warm_up(fdl_step)
     return fdl_step
 

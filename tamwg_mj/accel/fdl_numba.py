@@ -6,7 +6,7 @@ rank-coded outputs, and normalised Hebbian learning on the (active input, winner
 with each winner's weight sum grown by ``rate * y_j * raw_j``. In numpy these are a dozen
 array passes per layer; here they are one pass over the active rows, which is what brings a
 model step under 1 ms. Only the activation sums may differ from numpy's BLAS in the last
-float32 bit (summation order).
+float32 bit (summation order). The caller checks the shapes (there are no bounds checks here).
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import numba
 import numpy as np
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, error_model="numpy")
 def fdl_step(w: np.ndarray, colsum: np.ndarray, x: np.ndarray, hoods: int, winners: int,
              gain: np.ndarray, codes: np.ndarray, learn: bool, y: np.ndarray) -> None:
     """One step of a layer: writes ``y`` and, with ``learn``, updates ``w`` and ``colsum``."""
@@ -44,6 +44,8 @@ def fdl_step(w: np.ndarray, colsum: np.ndarray, x: np.ndarray, hoods: int, winne
         for u in range(size):
             j = h * size + u
             a = raw[j] / colsum[j]
+            if a != a:
+                a = -np.inf         # NaN ranks last, as in numpy's sort (never met in a run)
             # Insertion into the descending list; only a strictly larger value moves up, so
             # equal activations keep index order, as numpy's stable argsort does.
             if count < winners:

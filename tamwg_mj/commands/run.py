@@ -7,6 +7,7 @@ import json
 import sys
 from pathlib import Path
 
+from tamwg_mj.accel import FDL_BACKENDS, check_backend
 from tamwg_mj.config.run import RunConfig, load_run_config
 from tamwg_mj.errors import UserError
 from tamwg_mj.runner.progress import Progress
@@ -18,7 +19,7 @@ def add_run_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, help="random seed (overrides the config)")
     p.add_argument("--world", choices=("physics", "kinematic"),
                    help="physics: the MuJoCo robot (default); kinematic: the NSL-like reference")
-    p.add_argument("--fdl-backend", choices=("numba", "numpy"),
+    p.add_argument("--fdl-backend", choices=FDL_BACKENDS,
                    help="feature detector layers: numba (compiled, default) or numpy (the "
                    "reference code)")
 
@@ -39,8 +40,11 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def config_from_args(args: argparse.Namespace) -> RunConfig:
-    return load_run_config(args.config, {"seed": args.seed, "world": args.world,
-                                         "fdl_backend": args.fdl_backend})
+    """The run config from --config and the flags; refuses a backend that cannot run here."""
+    cfg = load_run_config(args.config, {"seed": args.seed, "world": args.world,
+                                        "fdl_backend": args.fdl_backend})
+    check_backend(cfg.fdl_backend)
+    return cfg
 
 
 def prepare_out_dir(out: Path, force: bool) -> None:
@@ -71,6 +75,7 @@ def main(args: argparse.Namespace) -> int:
             raise UserError("--record cannot be combined with --resume (the recording would "
                             "hold only the resumed trials); record a fresh run instead")
         cfg, args.out = resume_config(args.resume), args.resume
+        check_backend(cfg.fdl_backend)
     else:
         cfg = config_from_args(args)
         prepare_out_dir(args.out, args.force)

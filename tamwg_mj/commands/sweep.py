@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from tamwg_mj.accel import check_backend
 from tamwg_mj.commands.run import prepare_out_dir
 from tamwg_mj.config.run import load_run_config
 from tamwg_mj.errors import UserError
@@ -40,6 +41,7 @@ def main(args: argparse.Namespace) -> int:
     if args.jobs < 1:
         raise UserError(f"--jobs {args.jobs}: must be >= 1")
     cfg = load_run_config(args.config, {"world": args.world})   # config errors before spawning
+    check_backend(cfg.fdl_backend)
     prepare_out_dir(args.out, args.force)
     if args.figures_to is not None:
         prepare_out_dir(args.figures_to, force=True)    # writable, checked before any seed runs

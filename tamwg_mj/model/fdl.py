@@ -22,7 +22,8 @@ from tamwg_mj.model.params import FDLParams
 
 # A compiled stand-in for FeatureDetectorLayer's numpy step (tamwg_mj.accel):
 # kernel(w, colsum, x_float32, hoods, winners, gain, rank_codes, learn, y_out) writes y_out and,
-# when learning, updates w and colsum in place exactly as __call__ below does.
+# when learning, updates w and colsum in place as __call__ below does (up to the summation
+# order of the float32 activations). It does no bounds checks: the layer checks the shapes.
 FdlKernel = Callable[..., None]
 
 
@@ -59,10 +60,12 @@ class FeatureDetectorLayer:
 
     def __call__(self, x: np.ndarray, learn: bool = True) -> np.ndarray:
         if self.kernel is not None:
+            x32 = np.ascontiguousarray(np.ravel(x), dtype=np.float32)
+            if x32.size != self.n_in:
+                raise ValueError(f"{self.name}: {x32.size} inputs, the layer has {self.n_in}")
             y = np.zeros(self.n_out)
-            self.kernel(self.w, self.colsum, np.ascontiguousarray(np.ravel(x), dtype=np.float32),
-                        self.hoods, self.winners, self._gain, self._rank_codes,
-                        bool(learn and self.rate > 0), y)
+            self.kernel(self.w, self.colsum, x32, self.hoods, self.winners, self._gain,
+                        self._rank_codes, bool(learn and self.rate > 0), y)
             self.output = y
             return y
         x = np.asarray(x, dtype=np.float32).ravel()
@@ -98,8 +101,12 @@ class FeatureDetectorLayer:
         if w.shape != self.w.shape:
             raise ValueError(f"{self.name}: saved weights have shape {w.shape}, "
                              f"the model expects {self.w.shape}")
-        self.w = np.array(w, dtype=np.float32)
-        self.colsum = np.array(arrays[f"{self.name}.colsum"], dtype=float)
+        colsum = arrays[f"{self.name}.colsum"]
+        if colsum.shape != self.colsum.shape:
+            raise ValueError(f"{self.name}: saved weight sums have shape {colsum.shape}, "
+                             f"the model expects {self.colsum.shape}")
+        self.w = np.array(w, dtype=np.float32, order="C")
+        self.colsum = np.array(colsum, dtype=float)
 
 
 def similarity(a: np.ndarray, b: np.ndarray) -> float:
