@@ -164,6 +164,11 @@ def test_sweep_same_whatever_jobs(tmp_path, write_toml, capsys):
     one = _sweep(tmp_path, write_toml, 1, "--figures-to", str(figs))
     two = _sweep(tmp_path, write_toml, 2)
     assert one == two
+    (tmp_path / "numpy").mkdir()
+    on_numpy = _sweep(tmp_path / "numpy", write_toml, 2, "--fdl-backend", "numpy")
+    assert on_numpy == one                       # the backends give the same trials
+    seed_cfg = (tmp_path / "numpy" / "jobs2" / "seed-000" / "config.toml").read_text()
+    assert 'fdl_backend = "numpy"' in seed_cfg
     assert one["seeds"] == [0, 1] and one["world"] == "kinematic"
     assert len(one["curves"]["training"]["trial"]) == 3
     err = capsys.readouterr().err
@@ -183,8 +188,9 @@ def test_sweep_same_whatever_jobs(tmp_path, write_toml, capsys):
 def test_failing_seed_is_reported_and_exits_nonzero(tmp_path, write_toml, monkeypatch, capsys):
     start = scheduler._start
 
-    def broken_for_seed_1(seed, out, config, world, env):
-        return start(seed, out, tmp_path / "missing.toml" if seed == 1 else config, world, env)
+    def broken_for_seed_1(seed, out, config, world, fdl_backend, env):
+        return start(seed, out, tmp_path / "missing.toml" if seed == 1 else config, world,
+                     fdl_backend, env)
     monkeypatch.setattr(scheduler, "_start", broken_for_seed_1)
     cfg = write_toml(SHORT, "short.toml")
     out = tmp_path / "sweep"

@@ -10,7 +10,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from tamwg_mj.accel import check_backend
+from tamwg_mj.accel import FDL_BACKENDS, check_backend
 from tamwg_mj.commands.run import prepare_out_dir
 from tamwg_mj.config.run import load_run_config
 from tamwg_mj.errors import UserError
@@ -28,6 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", type=Path, required=True, help="sweep folder")
     p.add_argument("--config", type=Path, help="run config TOML (default: built-in defaults)")
     p.add_argument("--world", choices=("physics", "kinematic"), help="overrides the config")
+    p.add_argument("--fdl-backend", choices=FDL_BACKENDS, help="overrides the config")
     p.add_argument("--force", action="store_true", help="overwrite an existing sweep folder")
     p.add_argument("--figures-to", type=Path, help="also copy the figures into this folder")
     p.set_defaults(func=main)
@@ -40,7 +41,8 @@ def main(args: argparse.Namespace) -> int:
     seeds = parse_seeds(args.seeds)
     if args.jobs < 1:
         raise UserError(f"--jobs {args.jobs}: must be >= 1")
-    cfg = load_run_config(args.config, {"world": args.world})   # config errors before spawning
+    cfg = load_run_config(args.config, {"world": args.world,    # config errors before spawning
+                                        "fdl_backend": args.fdl_backend})
     check_backend(cfg.fdl_backend)
     prepare_out_dir(args.out, args.force)
     if args.figures_to is not None:
@@ -66,7 +68,7 @@ def main(args: argparse.Namespace) -> int:
                   file=sys.stderr, flush=True)
 
     outcomes = run_seeds(seeds, args.jobs, args.out, config=args.config, world=args.world,
-                         on_done=done)
+                         fdl_backend=args.fdl_backend, on_done=done)
     agg = aggregate(results, cfg.phase, cfg.world, failed)
     agg["timing"] = {"jobs": args.jobs, "wall_time_s": round(time.perf_counter() - wall0, 3),
                      "seed_wall_time_s": {str(o.seed): round(o.wall_time_s, 3)

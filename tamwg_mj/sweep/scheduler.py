@@ -73,7 +73,7 @@ def worker_env() -> dict[str, str]:
 
 
 def _start(seed: int, out: Path, config: Path | None, world: str | None,
-           env: dict[str, str]) -> subprocess.Popen:
+           fdl_backend: str | None, env: dict[str, str]) -> subprocess.Popen:
     folder = seed_dir(out, seed)
     if folder.exists():
         shutil.rmtree(folder)       # --force: no stale files from an earlier sweep
@@ -84,13 +84,15 @@ def _start(seed: int, out: Path, config: Path | None, world: str | None,
         cmd += ["--config", str(Path(config).resolve())]
     if world is not None:
         cmd += ["--world", world]
+    if fdl_backend is not None:
+        cmd += ["--fdl-backend", fdl_backend]
     with (folder / LOG_FILE).open("w") as log:
         return subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env,
                                 stdin=subprocess.DEVNULL)
 
 
 def run_seeds(seeds: list[int], jobs: int, out: Path, *, config: Path | None = None,
-              world: str | None = None,
+              world: str | None = None, fdl_backend: str | None = None,
               on_done: Callable[[SeedOutcome], None] | None = None) -> list[SeedOutcome]:
     """Run every seed; returns their outcomes in seed order."""
     env = worker_env()
@@ -101,7 +103,8 @@ def run_seeds(seeds: list[int], jobs: int, out: Path, *, config: Path | None = N
         while pending or running:
             while pending and len(running) < max(jobs, 1):
                 seed = pending.pop(0)
-                running[seed] = (_start(seed, out, config, world, env), time.perf_counter())
+                running[seed] = (_start(seed, out, config, world, fdl_backend, env),
+                                 time.perf_counter())
             for seed, (proc, t0) in list(running.items()):
                 if proc.poll() is None:
                     continue

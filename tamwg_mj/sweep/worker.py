@@ -63,12 +63,13 @@ class GraphSnapshot:
         self.saved = True
 
 
-def run_seed(config: Path | None, seed: int, world: str | None, out: Path) -> None:
+def run_seed(config: Path | None, seed: int, world: str | None, out: Path,
+             fdl_backend: str | None = None) -> None:
     from tamwg_mj.config.run import load_run_config
     from tamwg_mj.runner.experiment import run_experiment
     from tamwg_mj.sweep.aggregate import phase_roles
 
-    cfg = load_run_config(config, {"seed": seed, "world": world})
+    cfg = load_run_config(config, {"seed": seed, "world": world, "fdl_backend": fdl_backend})
     roles = phase_roles(cfg.phase)
     snap = GraphSnapshot(roles.habituation, out / GRAPH_FILE)
     run_experiment(cfg, out, on_step=snap.step, on_phase=snap.phase)
@@ -82,10 +83,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", type=Path, required=True)
     p.add_argument("--config", type=Path)
     p.add_argument("--world", choices=("physics", "kinematic"))
+    p.add_argument("--fdl-backend", choices=("numba", "numpy"))
     args = p.parse_args(argv)
     from tamwg_mj.errors import UserError
     try:
-        run_seed(args.config, args.seed, args.world, args.out)
+        run_seed(args.config, args.seed, args.world, args.out, args.fdl_backend)
     except UserError as exc:
         print(f"tamwg: error: {exc}", file=sys.stderr)
         return 2
