@@ -11,10 +11,9 @@ import importlib.util
 
 import numpy as np
 
+from tamwg_mj.config.run import FDL_BACKENDS
 from tamwg_mj.errors import UserError
 from tamwg_mj.model.fdl import FdlKernel
-
-FDL_BACKENDS = ("numba", "numpy")
 _NO_NUMBA = ("fdl_backend = \"numba\" needs numba ({why}); install it with 'pip install numba' "
              "or set fdl_backend = \"numpy\"")
 

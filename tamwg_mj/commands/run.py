@@ -7,8 +7,8 @@ import json
 import sys
 from pathlib import Path
 
-from tamwg_mj.accel import FDL_BACKENDS, check_backend
-from tamwg_mj.config.run import RunConfig, load_run_config
+from tamwg_mj.accel import check_backend
+from tamwg_mj.config.run import FDL_BACKENDS, RunConfig, load_run_config
 from tamwg_mj.errors import UserError
 from tamwg_mj.runner.progress import Progress
 

@@ -10,9 +10,9 @@ import time
 from pathlib import Path
 from typing import Any
 
-from tamwg_mj.accel import FDL_BACKENDS, check_backend
+from tamwg_mj.accel import check_backend
 from tamwg_mj.commands.run import prepare_out_dir
-from tamwg_mj.config.run import load_run_config
+from tamwg_mj.config.run import FDL_BACKENDS, load_run_config
 from tamwg_mj.errors import UserError
 
 AGGREGATE_FILE = "aggregate.json"

@@ -8,13 +8,18 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, get_args
 
 from tamwg_mj.config.loader import build, read_toml, require
 from controllers.config import ControllerConfig
 from tamwg_mj.config.maze import MazeConfig
 from tamwg_mj.config.robot import RobotConfig
 from tamwg_mj.model.params import ModelParams
+
+
+# How the feature detector layers are stepped (tamwg_mj.accel): compiled, or the model's numpy.
+FdlBackend = Literal["numba", "numpy"]
+FDL_BACKENDS: tuple[str, ...] = get_args(FdlBackend)
 
 
 @dataclass(frozen=True)
@@ -92,7 +97,7 @@ class FaultConfig:
 class RunConfig:
     seed: int = 0                  # every random draw of the run follows from it
     world: Literal["physics", "kinematic"] = "physics"  # physics: MuJoCo robot; kinematic: NSL-like reference
-    fdl_backend: Literal["numba", "numpy"] = "numba"  # feature detector layers: compiled, or the numpy reference
+    fdl_backend: FdlBackend = "numba"  # feature detector layers: compiled, or the numpy reference
     maze: MazeConfig = field(default_factory=MazeConfig)
     model: ModelParams = field(default_factory=ModelParams)
     trial: TrialConfig = field(default_factory=TrialConfig)
@@ -107,8 +112,8 @@ class RunConfig:
                 f"must be an integer >= 0, got {self.seed!r}")
         require(self.world in ("physics", "kinematic"), "world",
                 f"must be 'physics' or 'kinematic', got {self.world!r}")
-        require(self.fdl_backend in ("numba", "numpy"), "fdl_backend",
-                f"must be 'numba' or 'numpy', got {self.fdl_backend!r}")
+        require(self.fdl_backend in FDL_BACKENDS, "fdl_backend",
+                f"must be one of {FDL_BACKENDS}, got {self.fdl_backend!r}")
         require(len(self.phase) >= 1, "phase", "the protocol needs at least one [[phase]]")
         names = [p.name for p in self.phase]
         require(len(set(names)) == len(names), "phase", f"phase names repeat: {names}")

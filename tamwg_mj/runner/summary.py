@@ -9,7 +9,8 @@ from tamwg_mj.config.run import RunConfig
 from tamwg_mj.runner.trial import TrialRecord, is_correct
 
 CRITERION_RUN = 5      # consecutive correct choices that make the criterion
-VERSIONED = ("tamwg-mj", "numpy", "numba", "mujoco", "dm-control", "opencv-python-headless", "rerun-sdk")
+VERSIONED = ("tamwg-mj", "numpy", "numba", "mujoco", "dm-control", "opencv-python-headless",
+             "rerun-sdk")
 
 
 def trials_to_criterion(correct: list[bool], run: int = CRITERION_RUN) -> int | None:

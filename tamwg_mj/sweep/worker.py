@@ -78,12 +78,14 @@ def run_seed(config: Path | None, seed: int, world: str | None, out: Path,
 
 
 def main(argv: list[str] | None = None) -> int:
+    from tamwg_mj.config.run import FDL_BACKENDS
+
     p = argparse.ArgumentParser(prog="tamwg-sweep-worker")
     p.add_argument("--seed", type=int, required=True)
     p.add_argument("--out", type=Path, required=True)
     p.add_argument("--config", type=Path)
     p.add_argument("--world", choices=("physics", "kinematic"))
-    p.add_argument("--fdl-backend", choices=("numba", "numpy"))
+    p.add_argument("--fdl-backend", choices=FDL_BACKENDS)
     args = p.parse_args(argv)
     from tamwg_mj.errors import UserError
     try:
