@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from tamwg_mj.config.loader import require
+from tamwg_mj.errors import require
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,7 @@ from typing import Literal, Protocol
 
 from controllers.config import ControllerConfig
 from controllers.pd import HeadingPD, wheel_speeds
-from tamwg_mj.config.maze import wrap_deg
+from perception.compass import wrap_deg
 
 Status = Literal["done", "blocked", "timeout"]
 # A command at least this fast counts as "wheels commanded" for stall detection.

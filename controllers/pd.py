@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from tamwg_mj.config.maze import wrap_deg
+from perception.compass import wrap_deg
 
 
 @dataclass(frozen=True)

@@ -2,8 +2,9 @@
 
 Posts and food are flat, fully saturated primaries; walls, floor and sky are neutral greys.
 Hue survives shading and blending with greys (antialiased edges), so identity is decided by hue
-alone, with a tolerance well inside half the 60-degree spacing of the palette: a hue between
-two palette colours (orange, purple, ...) belongs to none and is never reported.
+alone, with a tolerance well inside half the 30-degree spacing of the palette: a hue between
+two palette colours belongs to none and is never reported. Only the colours in use (the
+posts of the maze and the food) are looked for.
 """
 
 from __future__ import annotations
@@ -14,7 +15,24 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from tamwg_mj.config.maze import COLOURS
+
+# The colours the detectors tell apart: name -> linear RGB in [0, 1], hues 30 degrees or more
+# apart. Green is the food's; nothing else may be within 60 degrees of it, so no post can be
+# taken for food.
+COLOURS: dict[str, tuple[float, float, float]] = {
+    "red": (1.0, 0.0, 0.0),          # hue 0
+    "orange": (1.0, 0.5, 0.0),       # 30
+    "yellow": (1.0, 1.0, 0.0),       # 60
+    "green": (0.0, 1.0, 0.0),        # 120: the food
+    "cyan": (0.0, 1.0, 1.0),         # 180
+    "azure": (0.0, 0.5, 1.0),        # 210
+    "blue": (0.0, 0.0, 1.0),         # 240
+    "violet": (0.5, 0.0, 1.0),       # 270
+    "magenta": (1.0, 0.0, 1.0),      # 300
+    "rose": (1.0, 0.0, 0.5),         # 330
+}
+FOOD_COLOUR = "green"
+POST_COLOURS = tuple(c for c in COLOURS if c != FOOD_COLOUR)
 
 # OpenCV 8-bit hue is degrees / 2 (0..179).
 HUE_TOL_DEG = 12.0           # a pixel belongs to a colour within this hue distance

@@ -14,7 +14,7 @@ from perception.colour import classify
 from perception.fusion import Candidate, fuse
 from perception.landmarks import CylinderSpec, estimate, plausible_food, plausible_post
 from perception.percept import FoodSighting, LandmarkSighting
-from tamwg_mj.config.maze import wrap_deg
+from perception.compass import wrap_deg
 
 
 def collect_blobs(frames: Mapping[str, np.ndarray], cameras: Sequence[CameraModel],

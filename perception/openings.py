@@ -1,6 +1,6 @@
 """Openings from the range fan: which of the eight turns lead into free corridor.
 
-Rule (mirrors ``tamwg_mj.geometry.ideal_openings``): a direction is open when a robot-wide band
+Rule (``tamwg_mj.geometry.ideal_openings`` applies it to the exact walls): a direction is open when a robot-wide band
 along it (|lateral offset| < ROBOT_RADIUS, ahead of the robot's centre) holds no scan point
 closer than OPENING_DEPTH; its clearance is the nearest such point's distance along it.
 
@@ -27,9 +27,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from perception.walls import densify
-from tamwg_mj.config.maze import ROBOT_RADIUS
-from tamwg_mj.geometry import OPENING_DEPTH, TURNS_DEG
+from perception.compass import TURNS_DEG
+from perception.walls import AXES, densify
+
+# A direction is open when a robot-wide band along it is free for at least this far (m).
+OPENING_DEPTH = 0.45
+# Half the width of that band: the robot's footprint radius unless the caller gives its own.
+ROBOT_RADIUS = 0.11
 
 MIN_RANGE_M = 0.02
 MAX_RANGE_M = 20.0
@@ -136,7 +140,8 @@ def _forward(angles: np.ndarray, ranges: np.ndarray) -> float:
 
 
 def detect_openings(ranges: np.ndarray | None, angles_deg: np.ndarray | None,
-                    axis_offset: float | None = None) -> OpeningScan:
+                    axis_offset: float | None = None, *, half_width: float = ROBOT_RADIUS,
+                    wall_dirs_deg: tuple[float, ...] = AXES) -> OpeningScan:
     """Openings, their clearances and the forward clearance from one range fan.
 
     ``axis_offset`` (deg, heading minus snapped heading) skips estimating it from the scan.
@@ -159,13 +164,13 @@ def detect_openings(ranges: np.ndarray | None, angles_deg: np.ndarray | None,
     points = np.column_stack([filt[valid] * np.cos(rad), filt[valid] * np.sin(rad)])
     offset = axis_offset_deg(points, filt[valid]) if axis_offset is None else float(axis_offset)
     # Band tests against the walls rebuilt between the rays, not just the sparse points.
-    dense = densify(angles, filt, offset)
+    dense = densify(angles, filt, offset, wall_dirs_deg)
     turns, clear = [], []
     for turn in TURNS_DEG:
         direction = turn - offset
         if not _sector_valid(angles, valid, direction):
             continue
-        c = band_clearance(dense, math.radians(direction))
+        c = band_clearance(dense, math.radians(direction), half_width)
         if c >= OPENING_DEPTH:
             turns.append(180.0 if turn == -180.0 else float(turn))
             clear.append(c)

@@ -3,16 +3,18 @@
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from perception.camera import CameraModel
+from perception.colour import FOOD_COLOUR
 from perception.detect import detect_objects
 from perception.frames import frame_problem
 from perception.landmarks import CylinderSpec
-from perception.openings import detect_openings
+from perception.openings import ROBOT_RADIUS, detect_openings
 from perception.percept import Percept
-from tamwg_mj.config.maze import FOOD_COLOUR, MazeConfig
+from perception.walls import AXES
 
 Images = Mapping[str, np.ndarray | None] | Sequence[np.ndarray | None]
 
@@ -24,24 +26,43 @@ def _frames_by_name(images: Images, cameras: Sequence[CameraModel]) -> dict[str,
     return {cam.name: (seq[i] if i < len(seq) else None) for i, cam in enumerate(cameras)}
 
 
-def object_specs(maze: MazeConfig, camera_height: float,
-                 ) -> tuple[dict[str, CylinderSpec], CylinderSpec]:
-    """Sizes of the maze's posts (by colour) and of its food, as the detector needs them."""
-    posts = {p.colour: CylinderSpec(p.radius, p.height, camera_height) for p in maze.posts}
-    food = CylinderSpec(maze.food_radius, maze.food_height, camera_height)
-    return posts, food
+@dataclass(frozen=True)
+class SceneSpec:
+    """What the detectors measure against: the objects' sizes, the robot's width, and the
+    directions the maze's walls run in (degrees mod 180, world frame)."""
+
+    posts: Mapping[str, CylinderSpec] = field(default_factory=dict)   # by colour
+    food: CylinderSpec | None = None
+    half_width: float = ROBOT_RADIUS        # half the band an opening must leave free (m)
+    wall_dirs_deg: tuple[float, ...] = AXES
+
+    def wall_dirs_in_frame(self, snapped_heading_deg: float) -> tuple[float, ...]:
+        """The wall directions in the frame of a robot heading along ``snapped_heading_deg``
+        (a multiple of 45), in the order given (x = const lines first for the axes)."""
+        out = []
+        for d in self.wall_dirs_deg:
+            rel = (d - snapped_heading_deg) % 180.0
+            out.append(rel)
+        if sorted(out) == [0.0, 90.0]:
+            return AXES
+        return tuple(out)
 
 
 def perceive(images: Images | None, cameras: Sequence[CameraModel], ranges: np.ndarray | None,
-             range_angles_deg: np.ndarray | None, maze: MazeConfig, *,
-             look_for_food: bool = True, axis_offset_deg: float | None = None) -> Percept:
+             range_angles_deg: np.ndarray | None, scene: SceneSpec, *,
+             look_for_food: bool = True, axis_offset_deg: float | None = None,
+             wall_dirs_deg: tuple[float, ...] | None = None) -> Percept:
     """The Percept from one set of camera frames and one range fan.
 
     ``images`` maps camera name -> HxWx3 uint8 RGB (or is a sequence in ``cameras`` order);
     None means nothing was rendered (flag 'no_images'). ``axis_offset_deg`` (heading minus the
-    heading snapped to 45 degrees), when known, replaces the scan's own estimate of it.
+    heading snapped to 45 degrees), when known, replaces the scan's own estimate of it;
+    ``wall_dirs_deg`` the walls' directions in the robot's snapped frame (default: the scene's,
+    as for a robot heading east).
     Unusable inputs degrade to a partial percept with flags, never to an exception.
     """
+    if not isinstance(scene, SceneSpec):     # a caller's bug, not a sensor fault: say so
+        raise TypeError(f"perceive() needs a SceneSpec, got {type(scene).__name__}")
     flags: list[str] = []
     landmarks, food = (), None
     try:
@@ -57,15 +78,17 @@ def perceive(images: Images | None, cameras: Sequence[CameraModel], ranges: np.n
                 else:
                     flags.append(f"{problem}:{cam.name}")
             if usable and cameras:
-                posts, food_spec = object_specs(maze, float(cameras[0].height_m))
+                food_spec = scene.food if look_for_food else None
                 landmarks, food, det_flags = detect_objects(
-                    usable, cameras, posts, food_spec if look_for_food else None, FOOD_COLOUR)
+                    usable, cameras, scene.posts, food_spec, FOOD_COLOUR)
                 flags.extend(det_flags)
     except Exception as exc:  # noqa: BLE001 - the control loop must keep running
         landmarks, food = (), None
         flags.append(f"vision_error:{type(exc).__name__}")
     try:
-        scan = detect_openings(ranges, range_angles_deg, axis_offset_deg)
+        dirs = scene.wall_dirs_deg if wall_dirs_deg is None else wall_dirs_deg
+        scan = detect_openings(ranges, range_angles_deg, axis_offset_deg,
+                               half_width=scene.half_width, wall_dirs_deg=dirs)
     except Exception as exc:  # noqa: BLE001
         return Percept(landmarks=landmarks, food=food,
                        flags=tuple(flags) + (f"ranges_error:{type(exc).__name__}",))

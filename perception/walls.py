@@ -1,11 +1,12 @@
-"""Axis-aligned walls between the rays of a sparse range fan: densified scan points.
+"""Straight walls between the rays of a sparse range fan: densified scan points.
 
 A 64-ray fan leaves gaps of ~10 cm per metre between its points, and a wall corner poking into
 a robot-wide band between two rays goes unseen (``geometry.ideal_openings`` counts it). The
-maze's walls are axis-aligned, so once the heading offset from the axes is known, scan points
-fall on lines x = const or y = const (in the snapped frame), and:
+maze's walls run along a few known directions (``wall_dirs_deg``, in the robot's snapped frame:
+x = const and y = const for an axis-aligned maze, also the diagonals for a radial one), so once
+the heading offset is known, scan points fall on lines along those directions, and:
 - two adjacent points on one such line bound a piece of that wall: fill the chord;
-- two adjacent points on perpendicular lines meet at the corner (x of one, y of the other)
+- two adjacent points on lines of different directions meet at the lines' intersection
   when that corner lies inside the unobserved sector between the two rays and close to both:
   fill both legs. A corner candidate outside the sector would have been hit by a ray, and one
   far from either point is an occlusion edge (near wall, far wall behind), not a corner;
@@ -37,15 +38,43 @@ def _segment_points(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return a[None, :] + t * (b - a)[None, :]
 
 
-def _line_kind(p: np.ndarray, q: np.ndarray) -> str | None:
-    """'x' when p and q lie on one line x = const, 'y' for y = const, else None."""
-    dx, dy = abs(q[0] - p[0]), abs(q[1] - p[1])
-    # Also nearly parallel to the axis: two close points either side of a corner are not.
-    if dx <= LINE_TOL_M and dx <= LINE_SLOPE * dy:
-        return "x"
-    if dy <= LINE_TOL_M and dy <= LINE_SLOPE * dx:
-        return "y"
+AXES = (90.0, 0.0)       # x = const lines, then y = const lines: an axis-aligned maze
+
+
+def _unit(direction_deg: float) -> tuple[float, float]:
+    """Exact unit vectors for the axes (no float noise), cos/sin otherwise."""
+    exact = {0.0: (1.0, 0.0), 90.0: (0.0, 1.0)}
+    if direction_deg in exact:
+        return exact[direction_deg]
+    t = math.radians(direction_deg)
+    return (math.cos(t), math.sin(t))
+
+
+def _line_kind(p: np.ndarray, q: np.ndarray, dirs: tuple[float, ...]) -> float | None:
+    """The wall direction (deg) of a line through both p and q, or None."""
+    dx, dy = q[0] - p[0], q[1] - p[1]
+    for d in dirs:
+        ux, uy = _unit(d)
+        off = abs(dx * -uy + dy * ux) if d not in (0.0, 90.0) else (abs(dx) if d == 90.0 else abs(dy))
+        run = abs(dx * ux + dy * uy) if d not in (0.0, 90.0) else (abs(dy) if d == 90.0 else abs(dx))
+        # Also nearly parallel to the line: two close points either side of a corner are not.
+        if off <= LINE_TOL_M and off <= LINE_SLOPE * run:
+            return d
     return None
+
+
+def _corner(p: np.ndarray, kp: float, q: np.ndarray, kq: float) -> np.ndarray | None:
+    """Where the wall line through p (direction kp) meets the one through q (kq)."""
+    if kp == 90.0 and kq == 0.0:
+        return np.array([p[0], q[1]])
+    if kp == 0.0 and kq == 90.0:
+        return np.array([q[0], p[1]])
+    (ux, uy), (vx, vy) = _unit(kp), _unit(kq)
+    denom = ux * vy - uy * vx
+    if abs(denom) < 1e-9:
+        return None
+    a = ((q[0] - p[0]) * vy - (q[1] - p[1]) * vx) / denom
+    return np.array([p[0] + a * ux, p[1] + a * uy])
 
 
 def _between(angle: float, lo: float, hi: float) -> bool:
@@ -54,13 +83,19 @@ def _between(angle: float, lo: float, hi: float) -> bool:
     return 0.0 < (angle - lo) % (2 * math.pi) < span
 
 
-def _extend(p: np.ndarray, kind: str | None, ray: float, reach: float) -> np.ndarray | None:
+def _extend(p: np.ndarray, kind: float | None, ray: float, reach: float) -> np.ndarray | None:
     """Where the wall line through ``p`` meets the ray at angle ``ray`` (within ``reach``)."""
     c, s = math.cos(ray), math.sin(ray)
-    if kind == "x" and abs(c) > 1e-9:
+    if kind == 90.0 and abs(c) > 1e-9:
         t = p[0] / c
-    elif kind == "y" and abs(s) > 1e-9:
+    elif kind == 0.0 and abs(s) > 1e-9:
         t = p[1] / s
+    elif kind is not None and kind not in (0.0, 90.0):
+        ux, uy = _unit(kind)
+        denom = c * uy - s * ux
+        if abs(denom) < 1e-9:
+            return None
+        t = (p[0] * uy - p[1] * ux) / denom
     else:
         return None
     end = np.array([t * c, t * s])
@@ -69,11 +104,13 @@ def _extend(p: np.ndarray, kind: str | None, ray: float, reach: float) -> np.nda
     return end
 
 
-def densify(angles_deg: np.ndarray, ranges: np.ndarray, offset_deg: float) -> np.ndarray:
+def densify(angles_deg: np.ndarray, ranges: np.ndarray, offset_deg: float,
+            wall_dirs_deg: tuple[float, ...] = AXES) -> np.ndarray:
     """Scan points (robot frame, shape (N, 2)) plus the wall pieces filled between them.
 
     ``angles_deg`` sorted ascending; ``ranges`` NaN where invalid; ``offset_deg`` = robot
-    heading minus the heading snapped to the maze axes.
+    heading minus the heading snapped to 45 degrees; ``wall_dirs_deg`` the walls' directions
+    (mod 180) in that snapped frame.
     """
     ok = np.isfinite(ranges)
     a = np.radians(angles_deg[ok] + offset_deg)          # snapped frame
@@ -85,7 +122,7 @@ def densify(angles_deg: np.ndarray, ranges: np.ndarray, offset_deg: float) -> np
     spacing = float(np.median(np.diff(np.sort(np.radians(angles_deg)))))
     if spacing < math.radians(DENSE_SPACING_DEG):
         return _to_robot(pts, offset_deg)     # dense fans leave no room for a hidden corner
-    kinds = [_line_kind(pts[i], pts[(i + 1) % n]) for i in range(n)]   # of pair (i, i+1)
+    kinds = [_line_kind(pts[i], pts[(i + 1) % n], wall_dirs_deg) for i in range(n)]  # pair (i, i+1)
     extra = []
     for i in range(n):
         j = (i + 1) % n
@@ -98,10 +135,8 @@ def densify(angles_deg: np.ndarray, ranges: np.ndarray, offset_deg: float) -> np
         before, after = kinds[i - 1], kinds[j]
         reach = CORNER_REACH * max(r[i], r[j]) * gap + LINE_TOL_M
         corner = None
-        if before == "x" and after == "y":
-            corner = np.array([pts[i][0], pts[j][1]])
-        elif before == "y" and after == "x":
-            corner = np.array([pts[j][0], pts[i][1]])
+        if before is not None and after is not None and before != after:
+            corner = _corner(pts[i], before, pts[j], after)
         if corner is not None and _between(math.atan2(corner[1], corner[0]), a[i], a[j]) \
                 and max(np.hypot(*(corner - pts[i])), np.hypot(*(corner - pts[j]))) <= reach:
             extra += [_segment_points(pts[i], corner), corner[None, :],

@@ -17,3 +17,9 @@ class ConfigError(UserError):
         self.key = key
         self.problem = problem
         super().__init__(f"config key '{key}': {problem}" if key else problem)
+
+
+def require(condition: bool, key: str, problem: str) -> None:
+    """Raise ConfigError(key, problem) unless ``condition`` holds (for ``__post_init__``)."""
+    if not condition:
+        raise ConfigError(key, problem)

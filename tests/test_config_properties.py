@@ -45,17 +45,17 @@ def _starts(cfg) -> None:
     """A valid config starts: its maze compiles in MuJoCo and the model runs one trial."""
     import mujoco
 
-    from tamwg_mj.model.agent import TamWgAgent
+    from tamwg_mj.runner.experiment import build_agent
     from tamwg_mj.runner.trial import run_trial
     from tamwg_mj.sim.mjcf_builder import build_xml
     from tamwg_mj.worlds.kinematic import KinematicWorld
 
     mujoco.MjModel.from_xml_string(build_xml(cfg.maze, cfg.robot))
-    agent = TamWgAgent(cfg.model, cfg.maze, cfg.seed)
+    agent = build_agent(cfg)
     world = KinematicWorld(cfg.maze, cfg.robot.reach_radius)
     short = dataclasses.replace(cfg.trial, max_decisions=3)   # a start, not a whole trial
     run_trial(world, agent, cfg.maze, PhaseConfig("check", 1, "left"), short,
-              phase_trial=1, trial=1)
+              phase_trial=1, trial=1, start=cfg.maze.start_place or "base")
 
 
 # Derandomized: CI sees the same examples every run (a failure is reproducible, not flaky).

@@ -11,7 +11,7 @@ import pytest
 from controllers.config import ControllerConfig
 from controllers.executor import MotionExecutor
 from controllers.pd import HeadingPD, wheel_speeds
-from tamwg_mj.config.maze import wrap_deg
+from perception.compass import wrap_deg
 
 
 @dataclass

@@ -18,9 +18,11 @@ def test_legs_cover_the_route():
         assert all(abs(d) <= 0.5 + 1e-9 for _, _, d in cmds)
         north = sum(d for _, h, d in cmds if h == 90.0)
         along = sum(d for _, h, d in cmds if h != 90.0)
-        assert north == pytest.approx(maze.junction_y - maze.start[1])
+        junction = maze.layout_maze.place("junction")
+        assert north == pytest.approx(junction.y - maze.start_pose[1])
         assert sign * along * (1 if route == "right" else -1) == pytest.approx(
-            abs(maze.food_position(route)[0]))
+            abs(maze.food_xy(route)[0]))
+        assert [t for t, _, _ in cmds if t] == ["junction", "arm_end"]
 
 
 @pytest.mark.parametrize("route", ["left", "right"])

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from tamwg_mj.config.maze import MazeConfig
-from tamwg_mj.geometry import ideal_percept, maze_segments, ray_distances
+from tamwg_mj.geometry import ideal_percept, maze_segments
+from tamwg_mj.maze.rays import ray_distances
 
 MAZE = MazeConfig()
 
@@ -30,7 +31,7 @@ def test_ray_distances_hit_walls():
 
 
 def test_food_visible_down_the_arm_not_round_the_corner():
-    food = MAZE.food_position("left")
+    food = MAZE.food_xy("left")
     assert ideal_percept(MAZE, (0.0, 2.25, 90.0), food).food.bearing_deg == pytest.approx(90.0)
     assert ideal_percept(MAZE, (0.0, 1.25, 90.0), food).food is None
     behind = ideal_percept(MAZE, (-1.0, 2.25, 0.0), food)      # in the 40-degree blind spot

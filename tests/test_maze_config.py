@@ -85,7 +85,7 @@ def test_one_config_file_serves_every_command(tmp_path):
 
 def test_direct_validation():
     with pytest.raises(ConfigError, match="corridor_width"):
-        MazeConfig(corridor_width=0.1)
+        MazeConfig(corridor_width=-0.1)
     with pytest.raises(ConfigError, match="colour"):
         PostConfig(colour="purple")
     with pytest.raises(ConfigError, match="control_period"):

@@ -16,29 +16,31 @@ from tamwg_mj.runner.trial import run_trial
 from tamwg_mj.worlds.kinematic import KinematicWorld
 
 MAZE = MazeConfig()
+LANDMARKS = tuple(p.colour for p in MAZE.posts)
+BOUNDS = MAZE.layout_maze.bounds
 
 
 def _trials(agent, food, n, world=None):
     world = world or KinematicWorld(MAZE, 0.2)
     phase = PhaseConfig("p", n, food)
     return [dataclasses.replace(run_trial(world, agent, MAZE, phase, TrialConfig(),
-                                          phase_trial=k + 1, trial=k + 1), wall_time_s=0.0)
+                                          phase_trial=k + 1, trial=k + 1, start="base"), wall_time_s=0.0)
             for k in range(n)]
 
 
 def test_same_seed_same_behaviour_other_seed_other_weights():
-    a, b, c = (TamWgAgent(ModelParams(), MAZE, s) for s in (1, 1, 2))
+    a, b, c = (TamWgAgent(ModelParams(), LANDMARKS, BOUNDS, s) for s in (1, 1, 2))
     assert _trials(a, "left", 4) == _trials(b, "left", 4)
     assert np.array_equal(a.PlaceCellL.w, b.PlaceCellL.w)
     assert not np.array_equal(a.PlaceCellL.w, c.PlaceCellL.w)
 
 
 def test_decision_carries_every_module_activity():
-    agent = TamWgAgent(ModelParams(), MAZE, 0)
+    agent = TamWgAgent(ModelParams(), LANDMARKS, BOUNDS, 0)
     world = KinematicWorld(MAZE, 0.2)
-    world.start_trial(food_arm="left", start_pose=MAZE.start)
-    agent.reset_trial()
-    d = agent.step(world.sense().percept, MAZE.start)
+    world.start_trial(food_xy=MAZE.food_xy("left"), start_pose=MAZE.start_pose)
+    agent.reset_trial(MAZE.start_pose[:2])
+    d = agent.step(world.sense().percept, MAZE.start_pose)
     for key in ("aPS", "wPS", "lPS", "piPS", "aFDL", "wFDL", "piFDL", "lFDL", "lL", "iPCL", "pcl",
                 "AF", "ST", "RE_TAM", "RE_WG", "I", "wg_node", "drive"):
         assert key in d.diagnostics
@@ -48,10 +50,10 @@ def test_decision_carries_every_module_activity():
 
 
 def test_save_load_round_trip_continues_identically(tmp_path):
-    a = TamWgAgent(ModelParams(), MAZE, 5)
+    a = TamWgAgent(ModelParams(), LANDMARKS, BOUNDS, 5)
     _trials(a, "none", 2)
     a.save(tmp_path / "m")
-    b = TamWgAgent(ModelParams(), MAZE, 77)
+    b = TamWgAgent(ModelParams(), LANDMARKS, BOUNDS, 77)
     b.load(tmp_path / "m")
     assert _trials(a, "left", 3) == _trials(b, "left", 3)
     meta = json.loads((tmp_path / "m" / "model.json").read_text())
@@ -61,9 +63,9 @@ def test_save_load_round_trip_continues_identically(tmp_path):
 
 
 def test_load_refuses_other_params_and_other_version(tmp_path):
-    a = TamWgAgent(ModelParams(), MAZE, 5)
+    a = TamWgAgent(ModelParams(), LANDMARKS, BOUNDS, 5)
     a.save(tmp_path / "m")
-    other = TamWgAgent(ModelParams(wg=WGParams(similarity=0.5)), MAZE, 5)
+    other = TamWgAgent(ModelParams(wg=WGParams(similarity=0.5)), LANDMARKS, BOUNDS, 5)
     with pytest.raises(UserError, match="other model parameters"):
         other.load(tmp_path / "m")
     meta = json.loads((tmp_path / "m" / "model.json").read_text())

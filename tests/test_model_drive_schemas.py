@@ -5,8 +5,8 @@ import pytest
 
 from tamwg_mj.model.drive import Drive
 from tamwg_mj.model.params import DriveParams, SchemaParams
-from tamwg_mj.model.schemas import (AffordancesPS, DynamicRL, LandmarksPS, WallsPS,
-                                    absolute_direction, turn_to_cell)
+from perception.compass import absolute_direction
+from tamwg_mj.model.schemas import AffordancesPS, DynamicRL, LandmarksPS, WallsPS, turn_to_cell
 
 
 @pytest.mark.parametrize("ate,seen", [(False, False), (True, False), (False, True), (True, True)])

@@ -12,9 +12,13 @@ from fixtures.perception.measure import sample_errors
 from perception.camera import bearing_to_u, default_cameras, u_to_bearing_deg
 from perception.detect import collect_blobs
 from perception.pipeline import perceive
-from tamwg_mj.config.maze import MazeConfig, wrap_deg
+from perception.compass import wrap_deg
+from tamwg_mj.config.maze import MazeConfig
+from tamwg_mj.config.robot import RobotConfig
+from tamwg_mj.worlds.physics import scene_spec
 
 MAZE = MazeConfig()
+SCENE = scene_spec(MAZE, RobotConfig())
 CAMS = default_cameras()
 POSE = (0.0, 1.25, 90.0)
 
@@ -27,7 +31,7 @@ def _post(bearing: float, distance: float, colour: str = "red", pose=POSE,
 
 def _see(objects, pose=POSE, supersample: int = 1, cams=CAMS):
     frames = synth.render_rig(cams, pose, objects, MAZE, supersample)
-    return perceive(frames, cams, None, None, MAZE)
+    return perceive(frames, cams, None, None, SCENE)
 
 
 def test_pixel_bearing_sign_and_inverse():
@@ -44,7 +48,7 @@ def _outside_cases():
     for bearing in (0.0, 25.0, -40.0, 75.0, -100.0, 130.0, -150.0):
         for distance in (0.8, 1.6, 2.5, 4.0):
             post = _post(bearing, distance)
-            if not MAZE.inside(post.x, post.y, margin=-(post.radius + MAZE.wall_thickness)):
+            if not MAZE.layout_maze.inside(post.x, post.y, margin=-(post.radius + MAZE.wall_thickness)):
                 cases.append((bearing, distance))
     return cases
 
@@ -74,7 +78,7 @@ def test_post_split_at_a_seam_is_reported_once(seam, shift):
     frames = synth.render_rig(CAMS, POSE, objects, MAZE)
     if shift == 0.0:   # straddles the seam: both neighbouring cameras see a part
         assert len({b.camera for b in collect_blobs(frames, CAMS, ("red",))}) == 2
-    p = perceive(frames, CAMS, None, None, MAZE)
+    p = perceive(frames, CAMS, None, None, SCENE)
     assert [s.name for s in p.landmarks] == ["red"]
     assert abs(p.landmarks[0].bearing_deg - (seam + shift)) <= 1.0
     assert abs(p.landmarks[0].distance_m - 2.0) / 2.0 <= 0.08
@@ -120,7 +124,7 @@ def test_food_at_the_arm_end():
     food = synth.maze_objects(MAZE, "left")[-1:]
     for pose in [(0.0, 2.25, 90.0), (-1.0, 2.25, 180.0), (-0.6, 2.3, 170.0), (0.1, 2.2, 110.0)]:
         p = _see(food, pose)
-        fx, fy = MAZE.food_position("left")
+        fx, fy = MAZE.food_xy("left")
         d = math.hypot(fx - pose[0], fy - pose[1])
         b = wrap_deg(math.degrees(math.atan2(fy - pose[1], fx - pose[0])) - pose[2])
         assert p.food is not None

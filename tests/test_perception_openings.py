@@ -13,7 +13,8 @@ from fixtures.perception import synth
 from fixtures.perception.make_fixtures import PLACES
 from perception.openings import detect_openings
 from tamwg_mj.config.maze import MazeConfig
-from tamwg_mj.geometry import ideal_openings, maze_segments, ray_distances
+from tamwg_mj.geometry import ideal_openings, maze_segments
+from tamwg_mj.maze.rays import ray_distances
 
 MAZE = MazeConfig()
 SCANS = os.path.join(os.path.dirname(__file__), "fixtures", "perception", "scans.npz")

@@ -13,8 +13,11 @@ from perception.camera import default_cameras
 from perception.percept import Percept
 from perception.pipeline import perceive
 from tamwg_mj.config.maze import MazeConfig
+from tamwg_mj.config.robot import RobotConfig
+from tamwg_mj.worlds.physics import scene_spec
 
 MAZE = MazeConfig()
+SCENE = scene_spec(MAZE, RobotConfig())
 CAMS = default_cameras()
 POSE = (0.0, 2.25, 90.0)
 FRAMES = os.path.join(os.path.dirname(__file__), "fixtures", "perception", "junction_frames.npz")
@@ -31,7 +34,7 @@ def scan():
 
 
 def test_full_percept_at_the_junction(frames, scan):
-    p = perceive(frames, CAMS, *scan, MAZE)
+    p = perceive(frames, CAMS, *scan, SCENE)
     assert p.flags == ()
     assert sorted(s.name for s in p.landmarks) == ["blue", "red", "yellow"]
     assert p.food is not None and abs(p.food.bearing_deg - 90.0) < 1.5
@@ -41,17 +44,17 @@ def test_full_percept_at_the_junction(frames, scan):
 
 def test_stored_frames_fixture(scan):
     data = np.load(FRAMES, allow_pickle=False)
-    p = perceive({c.name: data[c.name] for c in CAMS}, CAMS, *scan, MAZE)
+    p = perceive({c.name: data[c.name] for c in CAMS}, CAMS, *scan, SCENE)
     assert sorted(s.name for s in p.landmarks) == ["blue", "red", "yellow"] and p.food is not None
 
 
 def test_frames_as_a_sequence(frames, scan):
-    p = perceive([frames[c.name] for c in CAMS], CAMS, *scan, MAZE)
+    p = perceive([frames[c.name] for c in CAMS], CAMS, *scan, SCENE)
     assert len(p.landmarks) == 3
 
 
 def test_no_images(scan):
-    p = perceive(None, CAMS, *scan, MAZE)
+    p = perceive(None, CAMS, *scan, SCENE)
     assert p.flags == ("no_images",) and p.landmarks == () and p.food is None
     assert p.openings_deg == (-90.0, 90.0, 180.0)
 
@@ -78,7 +81,7 @@ def _broken(frames, kind, name="cam_left"):
                                        ("missing", "camera_missing"), ("none", "camera_missing"),
                                        ("shape", "bad_frame"), ("dtype", "bad_frame")])
 def test_bad_frame_is_flagged_and_skipped(frames, scan, kind, flag):
-    p = perceive(_broken(frames, kind), CAMS, *scan, MAZE)
+    p = perceive(_broken(frames, kind), CAMS, *scan, SCENE)
     assert f"{flag}:cam_left" in p.flags
     # The left camera saw the red post and the food; the others still deliver.
     assert p.landmark("red") is None and p.food is None
@@ -88,7 +91,7 @@ def test_bad_frame_is_flagged_and_skipped(frames, scan, kind, flag):
 
 def test_every_camera_bad(frames, scan):
     broken = {c.name: np.zeros((c.height, c.width, 3), np.uint8) for c in CAMS}
-    p = perceive(broken, CAMS, *scan, MAZE)
+    p = perceive(broken, CAMS, *scan, SCENE)
     assert {f"black_frame:{c.name}" for c in CAMS} <= set(p.flags) and p.landmarks == ()
 
 
@@ -108,7 +111,7 @@ def test_bad_ranges_are_flagged(frames, scan, kind, flag):
         ranges[100:140] = -1.0
     else:
         ranges = None
-    p = perceive(frames, CAMS, ranges, angles, MAZE)
+    p = perceive(frames, CAMS, ranges, angles, SCENE)
     assert flag in p.flags and len(p.landmarks) == 3
     if flag == "ranges_invalid":
         assert p.openings_deg == () and p.forward_clearance_m == 0.0
@@ -116,13 +119,13 @@ def test_bad_ranges_are_flagged(frames, scan, kind, flag):
 
 @pytest.mark.parametrize("images", [{"cam_front": "junk"}, [None, None], 42, "frames"])
 def test_garbage_never_raises(images, scan):
-    assert isinstance(perceive(images, CAMS, *scan, MAZE), Percept)
-    assert isinstance(perceive(images, CAMS, object(), [1, 2], MAZE), Percept)
+    assert isinstance(perceive(images, CAMS, *scan, SCENE), Percept)
+    assert isinstance(perceive(images, CAMS, object(), [1, 2], SCENE), Percept)
 
 
 def test_detection_time(frames, scan):
     for _ in range(3):
-        perceive(frames, CAMS, *scan, MAZE)
+        perceive(frames, CAMS, *scan, SCENE)
     best = min(_timed(frames, scan) for _ in range(5))
     # The budget is 10 ms with rendering (~4.2 ms for three 160x120 frames); a shared CI box
     # is slower, so this only guards against gross regressions.
@@ -131,5 +134,5 @@ def test_detection_time(frames, scan):
 
 def _timed(frames, scan) -> float:
     t = time.perf_counter()
-    perceive(frames, CAMS, *scan, MAZE)
+    perceive(frames, CAMS, *scan, SCENE)
     return time.perf_counter() - t

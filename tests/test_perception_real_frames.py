@@ -16,15 +16,18 @@ import numpy as np
 import pytest
 
 from perception.pipeline import perceive
-from tamwg_mj.config.maze import MazeConfig, wrap_deg
+from perception.compass import axis_offset, snapped_heading, wrap_deg
+from tamwg_mj.config.maze import MazeConfig
 from tamwg_mj.config.robot import RobotConfig
 from tamwg_mj.sim.cameras import camera_infos
+from tamwg_mj.worlds.physics import scene_spec
 
 REAL = os.path.join(os.path.dirname(__file__), "fixtures", "perception", "real")
 with open(os.path.join(REAL, "truth.json"), encoding="utf-8") as _f:
     TRUTH: dict[str, dict] = json.load(_f)
 MAZE = MazeConfig()
 CAMS = camera_infos(RobotConfig())
+SCENE = scene_spec(MAZE, RobotConfig())
 BEARING_TOL_DEG = 1.5
 DISTANCE_TOL_REL = 0.10
 FOOD_DISTANCE_TOL_REL = 0.15
@@ -43,9 +46,9 @@ def load_frames(place: str) -> dict[str, np.ndarray]:
 def percept_at(place: str):
     t = TRUTH[place]
     heading = t["pose"][2]
-    offset = heading - 45.0 * round(heading / 45.0)
     return perceive(load_frames(place), CAMS, np.array(t["ranges"]),
-                    np.array(t["range_angles_deg"]), MAZE, axis_offset_deg=offset)
+                    np.array(t["range_angles_deg"]), SCENE, axis_offset_deg=axis_offset(heading),
+                    wall_dirs_deg=SCENE.wall_dirs_in_frame(snapped_heading(heading)))
 
 
 def _rel(got: float, want: float) -> float:
@@ -103,7 +106,7 @@ def test_fixtures_are_small():
 def test_live_render_matches_the_stored_frames(world):
     place = "junction_food_left"
     t = TRUTH[place]
-    world.set_food(t["food_arm"])
+    world.set_food(world.maze.food_xy(t["food_arm"]))
     world.place(tuple(t["pose"]))
     live = world.render()
     world.set_food(None)

@@ -19,7 +19,7 @@ from tamwg_mj.recording import paths as P
 from tamwg_mj.recording.columns import tensor_rows
 from tamwg_mj.recording.recorder import Recorder
 from tamwg_mj.recording.viewer import view_command
-from tamwg_mj.runner.experiment import make_world, run_experiment
+from tamwg_mj.runner.experiment import build_agent, make_world, run_experiment
 
 
 def short_cfg():
@@ -117,9 +117,10 @@ def test_images_logged_as_jpeg_when_present(tmp_path):
     cfg = dataclasses.replace(short_cfg(), world="physics")    # the camera blueprint
     kcfg = short_cfg()
     world = make_world(kcfg)
-    agent = TamWgAgent(kcfg.model, kcfg.maze, 0)
-    world.start_trial(food_arm="left", start_pose=kcfg.maze.start)
-    agent.reset_trial()
+    agent = build_agent(kcfg)
+    world.start_trial(food_xy=kcfg.maze.food_xy("left"), start_pose=kcfg.maze.start_pose,
+                      trial=1)
+    agent.reset_trial(kcfg.maze.start_pose[:2])
     img = np.zeros((120, 160, 3), np.uint8)
     img[:, :80] = (255, 0, 0)
     path = tmp_path / "img.rrd"

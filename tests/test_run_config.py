@@ -16,7 +16,7 @@ def test_defaults_follow_the_paper():
     cfg = load_run_config()
     assert [(p.name, p.trials, p.food) for p in cfg.phase] == [
         ("habituation", 8, "none"), ("training", 15, "left"), ("testing", 30, "right")]
-    assert cfg.phase[0].until_both_arms and cfg.world == "physics"
+    assert cfg.phase[0].until_all_arms and cfg.world == "physics"
 
 
 def test_overrides_and_tables(tmp_path):
@@ -34,7 +34,7 @@ def test_overrides_and_tables(tmp_path):
     ("[maze]\narm_length = 'long'\n", "expected a number"),
     ("[maze]\narm_length = -1.0\n", "arm_length"),
     ('[[phase]]\nname = "x"\ntrials = 0\n', "trials"),
-    ('[[phase]]\nname = "x"\nfood = "middle"\n', "must be one of"),
+    ('[[phase]]\nname = "x"\nfood = "middle"\n', "unknown place 'middle'"),
     ('world = "mars"\n', "world"),
 ])
 def test_bad_configs_name_the_key(tmp_path, text, needle):

@@ -43,7 +43,7 @@ def test_sim_time_limit_ends_a_trial(tmp_path):
 
 def test_outcomes_and_choices_in_the_kinematic_maze(tmp_path):
     cfg = load_run_config(None, {"world": "kinematic", "seed": 2})
-    cfg = dataclasses.replace(cfg, phase=(PhaseConfig("habituation", 8, "none", True),
+    cfg = dataclasses.replace(cfg, phase=(PhaseConfig("habituation", 8, "none", until_all_arms=True),
                                           PhaseConfig("training", 2, "left")))
     summary = run_experiment(cfg, tmp_path)
     recs = [json.loads(line) for line in (tmp_path / "trials.jsonl").read_text().splitlines()]

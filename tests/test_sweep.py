@@ -82,7 +82,7 @@ def test_wilson_by_hand():
 
 
 # --- aggregate ------------------------------------------------------------------------------
-PHASES = (PhaseConfig("hab", 4, "none", until_both_arms=True), PhaseConfig("train", 6, "left"),
+PHASES = (PhaseConfig("hab", 4, "none", until_all_arms=True), PhaseConfig("train", 6, "left"),
           PhaseConfig("test", 30, "right"))
 
 
@@ -97,7 +97,7 @@ def _seed(seed: int, hab_nodes: int, train: str, test: str) -> SeedResult:
 
     def rate(s: str, food: str) -> float:
         return s.count(food) / len(s)
-    summary = {"phases": {
+    summary = {"maze": {"expected_wg_nodes": 7}, "phases": {
         "hab": {"wg_nodes_end": hab_nodes, "trials": 1, "correct_rate": None,
                 "trials_to_criterion": None},
         "train": {"correct_rate": rate(train, "L"), "trials_to_criterion": 2},
@@ -118,7 +118,7 @@ def test_aggregate_by_hand():
     agg = aggregate([c, a, b], PHASES, "kinematic")                # order must not matter
     assert agg["seeds"] == [0, 1, 2]
     assert agg["habituation_wg_nodes"] == [7, 6, 7]
-    assert agg["habituation_7_nodes_rate"]["mean"] == pytest.approx(2 / 3, abs=1e-6)
+    assert agg["habituation_expected_nodes_rate"]["mean"] == pytest.approx(2 / 3, abs=1e-6)
     # last 5 training trials choosing left: a 5/5, b 3/5 (R, L, L, L, N), c 5/5
     last5 = agg["training_last5_correct"]
     assert last5["values"] == [1.0, 0.6, 1.0]
@@ -126,7 +126,7 @@ def test_aggregate_by_hand():
     half = 4.3027 * sd / math.sqrt(3)
     assert last5["mean"] == pytest.approx(m, abs=1e-6)
     assert last5["ci95"] == pytest.approx([max(0.0, m - half), min(1.0, m + half)], abs=1e-5)
-    assert agg["testing_first3_left"]["values"] == [1.0, pytest.approx(1 / 3), 1.0]
+    assert agg["testing_first3_trained"]["values"] == [1.0, pytest.approx(1 / 3), 1.0]
     assert agg["testing_21_30_correct"]["values"] == [1.0, 0.5, 0.8]
     assert agg["testing_21_30_correct"]["mean"] == pytest.approx(2.3 / 3, abs=1e-6)
     # learning curve, training trial 1: a R, b R, c L -> 1/3 chose the food arm (left)
@@ -137,7 +137,7 @@ def test_aggregate_by_hand():
     te = agg["curves"]["testing"]
     assert te["food_arm"] == "right" and len(te["trial"]) == 30
     assert te["chose_food"]["mean"][29] == pytest.approx(1 / 3, abs=1e-6)   # R, L, N
-    assert te["chose_left"]["mean"][29] == pytest.approx(1 / 3, abs=1e-6)
+    assert te["chose_trained"]["mean"][29] == pytest.approx(1 / 3, abs=1e-6)
 
 
 def test_aggregate_without_late_testing_trials():

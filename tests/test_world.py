@@ -7,8 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from tamwg_mj.config.maze import wrap_deg
-from tamwg_mj.geometry import maze_segments, ray_distances
+from perception.compass import wrap_deg
+from tamwg_mj.geometry import maze_segments
+from tamwg_mj.maze.rays import ray_distances
 from tamwg_mj.sim import names
 from perception.camera import RIG_HFOV_DEG as CAMERA_HFOV_DEG
 from perception.camera import u_to_bearing_deg as bearing_deg
@@ -40,7 +41,7 @@ def test_range_angles_sorted_and_wrapped(world):
 def test_food_is_invisible_to_rangefinders_and_not_an_obstacle(world):
     world.reset(seed=0, start_pose=(-1.0, 2.25, 180.0))
     before = world.observe().ranges
-    world.set_food("left")
+    world.set_food(world.maze.food_xy("left"))
     assert np.allclose(world.observe().ranges, before)
     world.place((-1.2, 2.25, 180.0))
     for _ in range(100):
@@ -51,14 +52,12 @@ def test_food_is_invisible_to_rangefinders_and_not_an_obstacle(world):
 
 def test_eat(world):
     world.reset(seed=0)
-    world.set_food("right")
+    world.set_food(world.maze.food_xy("right"))
     assert not world.observe().food_in_reach and not world.eat()
-    world.place((*world.maze.food_position("right"), 0.0))
+    world.place((*world.maze.food_xy("right"), 0.0))
     assert world.observe().food_in_reach
     assert world.eat() and world.observe().food_eaten
     assert not world.eat() and world.food_xy is None
-    with pytest.raises(Exception, match="food arm"):
-        world.set_food("up")
 
 
 def test_odometry_reads_the_encoder_and_gyro_sensors(world):
@@ -165,7 +164,7 @@ def test_each_post_visible_from_start_at_its_bearing(world):
 def test_food_rendered_only_when_present_and_robot_hidden(world):
     world.reset(seed=0, start_pose=(0.0, 2.25, 180.0))
     assert not _colour_columns(world.render(), world.cameras, HUES["green"])
-    world.set_food("left")
+    world.set_food(world.maze.food_xy("left"))
     cols = _colour_columns(world.render(), world.cameras, HUES["green"])
     assert cols and abs(np.median(cols)) < 3.0
     assert world.model.mat_rgba[world.model.material("food").id, 3] == 0.0  # rays still skip it

@@ -13,6 +13,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from perception.compass import heading_vector
 from tamwg_mj.commands.run import add_run_arguments, config_from_args
 from tamwg_mj.config.run import RunConfig
 from tamwg_mj.errors import UserError
@@ -62,7 +63,7 @@ class TimedWorld:
 
 
 def bare_model_step_ms(cfg: RunConfig, steps: int, repeats: int = 7) -> dict[str, float]:
-    """Milliseconds per model step on ideal percepts along the base corridor.
+    """Milliseconds per model step on ideal percepts along the start corridor.
 
     Timed in ``repeats`` batches; the minimum is the step's own cost (what timeit reports),
     the median shows what the machine's other load adds.
@@ -71,18 +72,20 @@ def bare_model_step_ms(cfg: RunConfig, steps: int, repeats: int = 7) -> dict[str
     from tamwg_mj.runner.experiment import build_agent
 
     agent = build_agent(cfg)
-    x, y, h = cfg.maze.start
-    poses = [(x, y + 0.5 * k, h) for k in range(4)]
+    x, y, h = cfg.maze.start_pose
+    ux, uy = heading_vector(h)
+    poses = [(x + 0.5 * k * ux, y + 0.5 * k * uy, h) for k in range(4)]
+    poses = [p for p in poses if cfg.maze.layout_maze.inside(p[0], p[1])] or poses[:1]
     percepts = [ideal_percept(cfg.maze, p, None) for p in poses]
-    agent.reset_trial()
+    agent.reset_trial((x, y))
     for i in range(50):
-        agent.step(percepts[i % 4], poses[i % 4])
+        agent.step(percepts[i % len(poses)], poses[i % len(poses)])
     batch = max(steps // repeats, 1)
     times = []
     for _ in range(repeats):
         t0 = time.perf_counter()
         for i in range(batch):
-            agent.step(percepts[i % 4], poses[i % 4])
+            agent.step(percepts[i % len(poses)], poses[i % len(poses)])
         times.append((time.perf_counter() - t0) / batch * 1e3)
     times.sort()
     return {"min": round(times[0], 3), "median": round(times[len(times) // 2], 3)}

@@ -1,9 +1,9 @@
-"""``tamwg drive``: drive the robot in physics from the start to the food of one arm.
+"""``tamwg drive``: drive the robot in physics from the start to the end of one arm.
 
-A scripted route (no model): north to the junction in steps of at most ``STEP_M``, turn to
-the arm, along the arm to the food, each leg carried out by the MotionExecutor. Writes
-``DIR/drive.json`` and the three camera views (left | front | right) at the start, the
-junction and the arm end.
+A scripted route (no model): the shortest path through the maze's named places (start,
+junctions, bends, the arm's end), each leg split into moves of at most ``STEP_M`` and carried
+out by the MotionExecutor. Writes ``DIR/drive.json`` and the three camera views
+(left | front | right) at the start, at every place passed and at the arm end.
 """
 
 from __future__ import annotations
@@ -14,8 +14,10 @@ import math
 import time
 from pathlib import Path
 
-from tamwg_mj.config.run import load_run_config
+from collections import deque
+
 from tamwg_mj.config.maze import MazeConfig
+from tamwg_mj.config.run import load_run_config
 from tamwg_mj.errors import UserError
 
 STEP_M = 0.5          # longest single move, as the model's decisions are short hops
@@ -26,7 +28,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("drive", help="drive a scripted route to one arm in physics",
                               description="Drive from the start to the food at the end of "
                               "the chosen arm; write drive.json and camera views.")
-    p.add_argument("--route", choices=("left", "right"), required=True)
+    p.add_argument("--route", required=True, metavar="PLACE",
+                   help="the arm end to drive to (a T: left or right)")
     p.add_argument("--out", type=Path, required=True, help="output folder")
     p.add_argument("--config", help="TOML file with [maze] / [robot] / [controller] tables")
     p.add_argument("--seed", type=int, default=0, help="seed of the sensor noise")
@@ -35,17 +38,51 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
+def route_places(maze: MazeConfig, target: str) -> list[str]:
+    """The places from the start to ``target``, along the maze's links (fewest links)."""
+    layout = maze.layout_maze
+    start = maze.start_place or layout.start
+    if target not in layout.place_names or layout.place(target).kind != "end":
+        ends = ", ".join(p.name for p in layout.ends)
+        raise UserError(f"--route {target}: not an arm end of this maze; use one of: {ends}")
+    nbrs: dict[str, list[str]] = {}
+    for link in layout.links:
+        nbrs.setdefault(link.a, []).append(link.b)
+        nbrs.setdefault(link.b, []).append(link.a)
+    came: dict[str, str | None] = {start: None}
+    todo = deque([start])
+    while todo:
+        cur = todo.popleft()
+        for nxt in nbrs.get(cur, []):
+            if nxt not in came:
+                came[nxt] = cur
+                todo.append(nxt)
+    if target not in came:
+        raise UserError(f"--route {target}: no path from the start '{start}'")
+    path = [target]
+    while came[path[-1]] is not None:
+        path.append(came[path[-1]])  # type: ignore[arg-type]
+    return path[::-1]
+
+
 def legs(maze: MazeConfig, route: str) -> list[tuple[str, float, float]]:
     """The scripted (place reached, heading deg, displacement m) commands of a route."""
-    x0, y0, _ = maze.start
-    fx, fy = maze.food_position(route)
+    layout = maze.layout_maze
+    names = route_places(maze, route)
+    points = [maze.start_pose[:2]] + [(layout.place(n).x, layout.place(n).y) for n in names[1:]]
+    points[-1] = maze.food_xy(route)
 
     def split(total: float, heading: float, tag: str) -> list[tuple[str, float, float]]:
         n = max(1, math.ceil(abs(total) / STEP_M - 1e-9))
         return [(tag if i == n - 1 else "", heading, total / n) for i in range(n)]
 
-    out = split(maze.junction_y - y0, 90.0, "junction")
-    out += split(abs(fx - x0), 180.0 if fx < x0 else 0.0, "arm_end")
+    out: list[tuple[str, float, float]] = []
+    for k in range(1, len(points)):
+        (x0, y0), (x1, y1) = points[k - 1], points[k]
+        dist = math.hypot(x1 - x0, y1 - y0)
+        heading = math.degrees(math.atan2(y1 - y0, x1 - x0)) % 360.0
+        tag = "arm_end" if k == len(points) - 1 else names[k]
+        out += split(dist, heading, tag)
     return out
 
 
@@ -93,7 +130,7 @@ def drive(maze, robot, controller, *, route: str, out: Path, seed: int = 0,
     render_ms: list[float] = []
     with World(maze, robot) as world:
         world.reset(seed=seed)
-        world.set_food(route)
+        world.set_food(maze.food_xy(route))
         rec = _Recorder(world)
         executor = MotionExecutor(rec, controller, wheel_base_m=robot.wheel_base)
         if images:
@@ -108,7 +145,7 @@ def drive(maze, robot, controller, *, route: str, out: Path, seed: int = 0,
             cv2.imwrite(str(out / "overview.png"),
                         cv2.cvtColor(world.render_overview(), cv2.COLOR_RGB2BGR))
         obs = world.observe()
-    goal = maze.food_position(route)
+    goal = maze.food_xy(route)
     x, y, th = obs.true_pose
     ox, oy, _ = obs.odom_pose
     sim_s = obs.sim_time_s

@@ -1,7 +1,7 @@
 """``tamwg perception-bench``: the detectors on real MuJoCo frames against the simulator's truth.
 
-Places the robot at N seeded random poses in the corridors (food alternately in the left and
-right arm), renders the three cameras, runs ``perceive`` and prints one JSON object: post and
+Places the robot at N seeded random poses in the corridors (food in turn at each arm end but
+the start's), renders the three cameras, runs ``perceive`` and prints one JSON object: post and
 food bearing/distance errors, identity errors and misses (visibility from ``mj_ray``, see
 ``tamwg_mj.sim.visibility``), the openings against ``geometry.ideal_openings`` at centre-line
 poses, and the time per percept (render + detect).
@@ -11,14 +11,16 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from perception.compass import axis_offset, snapped_heading, wrap_deg
+from tamwg_mj.config.maze import ROBOT_RADIUS, MazeConfig
 from tamwg_mj.config.run import load_run_config
-from tamwg_mj.config.maze import ROBOT_RADIUS, MazeConfig, wrap_deg
 from tamwg_mj.errors import UserError
 from tamwg_mj.geometry import ideal_openings
 
@@ -42,32 +44,44 @@ def register(sub: argparse._SubParsersAction) -> None:
 def sample_poses(maze: MazeConfig, n: int, rng: np.random.Generator,
                  margin: float = POSE_MARGIN_M) -> list[tuple[float, float, float]]:
     """``n`` poses uniform over the free corridor area (``margin`` from walls), any heading."""
-    x0 = min(c[0] for c in maze.corridors())
-    x1 = max(c[1] for c in maze.corridors())
-    y0 = min(c[2] for c in maze.corridors())
-    y1 = max(c[3] for c in maze.corridors())
+    x0, x1, y0, y1 = maze.layout_maze.bounds
+    layout = maze.layout_maze
     poses: list[tuple[float, float, float]] = []
     while len(poses) < n:
         x, y = float(rng.uniform(x0, x1)), float(rng.uniform(y0, y1))
         heading = float(rng.uniform(-180.0, 180.0))
-        if maze.inside(x, y, margin=margin):
+        if layout.inside(x, y, margin=margin):
             poses.append((x, y, heading))
     return poses
 
 
 def near_centre_line(maze: MazeConfig, pose: tuple[float, float, float]) -> bool:
-    """Within CENTRE_TOL_M of a corridor's centre line, heading along it within CENTRE_TOL_DEG."""
+    """Within CENTRE_TOL_M of a corridor's centre line (a link between two places), heading
+    along it within CENTRE_TOL_DEG."""
     x, y, h = pose
-    along_base = abs(x) <= CENTRE_TOL_M and y <= maze.base_length + maze.corridor_width
-    along_arms = abs(y - maze.junction_y) <= CENTRE_TOL_M
-    north_south = min(abs(wrap_deg(h - 90.0)), abs(wrap_deg(h + 90.0))) <= CENTRE_TOL_DEG
-    east_west = min(abs(wrap_deg(h)), abs(wrap_deg(h - 180.0))) <= CENTRE_TOL_DEG
-    return (along_base and north_south) or (along_arms and east_west)
+    layout = maze.layout_maze
+    for link in layout.links:
+        a, b = layout.place(link.a), layout.place(link.b)
+        dx, dy = b.x - a.x, b.y - a.y
+        length = math.hypot(dx, dy)
+        if length < 1e-9:
+            continue
+        # The line runs on to the end wall behind an end place (half a corridor width).
+        reach = layout.corridor_width / 2 / length
+        t = ((x - a.x) * dx + (y - a.y) * dy) / (length * length)
+        if not (-reach if a.kind == "end" else 0.0) <= t <= 1.0 + (reach if b.kind == "end" else 0.0):
+            continue
+        if abs((x - a.x) * dy - (y - a.y) * dx) / length > CENTRE_TOL_M:
+            continue
+        along = math.degrees(math.atan2(dy, dx))
+        if min(abs(wrap_deg(h - along)), abs(wrap_deg(h - along - 180.0))) <= CENTRE_TOL_DEG:
+            return True
+    return False
 
 
 def snapped_offset(heading_deg: float) -> float:
     """Heading minus the heading snapped to 45 degrees (the runner gets it from odometry)."""
-    return heading_deg - 45.0 * round(heading_deg / 45.0)
+    return axis_offset(heading_deg)
 
 
 @dataclass
@@ -135,6 +149,12 @@ def run_bench(maze: MazeConfig, robot, n: int, seed: int) -> dict:
     from perception.pipeline import perceive
     from tamwg_mj.sim.visibility import FIELD_MARGIN_DEG, Visibility
     from tamwg_mj.sim.world import World
+    from tamwg_mj.worlds.physics import scene_spec
+
+    scene = scene_spec(maze, robot)
+    start_arm = maze.layout_maze.arm_at(*maze.start_pose[:2])
+    food_places = [p for p in maze.layout_maze.ends if p.arm != start_arm] or \
+        list(maze.layout_maze.ends)
 
     cv2.setNumThreads(1)   # the control loop's setting: 2 cores, the renderer needs one
     rng = np.random.default_rng(seed)
@@ -149,15 +169,16 @@ def run_bench(maze: MazeConfig, robot, n: int, seed: int) -> dict:
         vis = Visibility(world)
         world.render()   # make the GL context before timing
         for i, pose in enumerate(poses):
-            world.set_food("left" if i % 2 == 0 else "right")
+            world.set_food(maze.food_xy(food_places[i % len(food_places)].name))
             world.place(pose)
             obs = world.observe(render=False)        # ranges; the frames are timed below
             t0 = time.perf_counter()
             images = world.render()
             t1 = time.perf_counter()
             offset = snapped_offset(pose[2])
-            p = perceive(images, obs.cameras, obs.ranges, obs.range_angles_deg, maze,
-                         axis_offset_deg=offset)
+            dirs = scene.wall_dirs_in_frame(snapped_heading(pose[2]))
+            p = perceive(images, obs.cameras, obs.ranges, obs.range_angles_deg, scene,
+                         axis_offset_deg=offset, wall_dirs_deg=dirs)
             t2 = time.perf_counter()
             render_ms.append((t1 - t0) * 1e3)
             detect_ms.append((t2 - t1) * 1e3)
@@ -174,14 +195,16 @@ def run_bench(maze: MazeConfig, robot, n: int, seed: int) -> dict:
                 score_target(food, food_truth, p.food, pose, None)
             if near_centre_line(maze, pose):
                 centre += 1
-                snapped = 45.0 * round(pose[2] / 45.0)
-                want = ideal_openings(maze, pose[0], pose[1], snapped)[0]
+                snapped = snapped_heading(pose[2])
+                want = ideal_openings(maze, pose[0], pose[1], snapped,
+                                      half_width=robot.body_radius)[0]
                 centre_exact += p.openings_deg == want
                 if p.openings_deg != want and len(opening_failures) < 5:
                     opening_failures.append({"pose": [round(v, 3) for v in pose],
                                              "got": p.openings_deg, "want": want})
                 # The scan's own estimate of the axis offset, as without odometry.
-                own = perceive(None, obs.cameras, obs.ranges, obs.range_angles_deg, maze)
+                own = perceive(None, obs.cameras, obs.ranges, obs.range_angles_deg, scene,
+                               wall_dirs_deg=dirs)
                 centre_exact_scan += own.openings_deg == want
     total_ms = [r + d for r, d in zip(render_ms, detect_ms)]
     load = os.getloadavg()
@@ -222,8 +245,8 @@ def run_bench(maze: MazeConfig, robot, n: int, seed: int) -> dict:
         "load_average": [round(v, 2) for v in load],
         "definitions": {
             "poses": f"uniform over the corridors, >= {POSE_MARGIN_M:.2f} m from every wall "
-                     "(robot radius + 2 cm), heading uniform; food in the left arm at even "
-                     "poses, the right arm at odd ones",
+                     "(robot radius + 2 cm), heading uniform; food at each arm end but the "
+                     "start's in turn (a T: left at even poses, right at odd ones)",
             "visible": "some mj_ray from the camera centre to points on the target (posts: "
                        "heights 20/50/80/97% of the post, 5 offsets (0, +-0.6, +-0.95 radius) across the line of sight; "
                        "food: 50/90% of its height) hits that target first, the point inside "

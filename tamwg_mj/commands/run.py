@@ -119,7 +119,7 @@ def _headline(summary: dict) -> dict:
     out = {"world": summary["world"], "seed": summary["seed"]}
     for name, ph in summary["phases"].items():
         out[name] = {k: ph[k] for k in ("trials", "correct_rate", "trials_to_criterion",
-                                        "wg_nodes_end")}
+                                        "wg_nodes_end", "expected_wg_nodes")}
     t = summary["totals"]
     out["totals"] = {k: t[k] for k in ("trials", "decisions", "timeouts", "sim_time_s",
                                        "wall_time_s", "sim_per_wall")}

@@ -20,7 +20,7 @@ AGGREGATE_FILE = "aggregate.json"
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("sweep", help="run the experiment for many seeds and aggregate",
-                       description="Run the T-maze experiment once per seed, each in its own "
+                       description="Run the experiment once per seed, each in its own "
                        "process, into DIR/seed-NNN/; then write DIR/aggregate.json (means "
                        "over seeds with 95%% intervals) and the figures.")
     p.add_argument("--seeds", required=True, help="seeds: A-B, N or a comma list (0-19)")
@@ -114,11 +114,13 @@ def _indent(text: str) -> str:
 
 
 def _headline(agg: dict[str, Any]) -> dict[str, Any]:
-    keys = ("habituation_7_nodes_rate", "training_last5_correct", "testing_first3_left",
-            "testing_21_30_correct")
+    keys = ("habituation_expected_nodes_rate", "training_last5_correct",
+            "testing_first3_trained", "testing_21_30_correct")
     out: dict[str, Any] = {"world": agg["world"], "seeds": len(agg["seeds"]),
                            "failed_seeds": agg["failed_seeds"],
-                           "habituation_wg_nodes": agg["habituation_wg_nodes"]}
+                           "habituation_wg_nodes": agg["habituation_wg_nodes"],
+                           "expected_wg_nodes": sorted(set(v for v in agg["expected_wg_nodes"]
+                                                           if v is not None))}
     out.update({k: {f: agg[k][f] for f in ("mean", "ci95", "n")} for k in keys})
     out["wall_time_s"] = agg["timing"]["wall_time_s"]
     return out

@@ -15,7 +15,7 @@ import typing
 from pathlib import Path
 from typing import Any, TypeVar
 
-from tamwg_mj.errors import ConfigError, UserError
+from tamwg_mj.errors import ConfigError, UserError, require  # noqa: F401 (re-exported)
 
 T = TypeVar("T")
 
@@ -92,6 +92,14 @@ def _convert(value: Any, tp: Any, key: str) -> Any:
 def build(cls: type[T], data: dict[str, Any] | None = None, *, prefix: str = "") -> T:
     """Instantiate dataclass ``cls`` from ``data``; fields absent from ``data`` keep defaults."""
     data = dict(data or {})
+    # Old key names a table still accepts (``ALIASES = {"old": "new"}`` on the dataclass).
+    for old, new in getattr(cls, "ALIASES", {}).items():
+        if old in data:
+            full = f"{prefix}.{old}" if prefix else old
+            if new in data and data[new] != data[old]:
+                raise ConfigError(full, f"is the old name of '{new}', which is also given: "
+                                  "keep one of them")
+            data[new] = data.pop(old)
     hints = typing.get_type_hints(cls)
     fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
     for key in data:
@@ -121,8 +129,3 @@ def to_dict(obj: Any) -> Any:
         return [to_dict(v) for v in obj]
     return obj
 
-
-def require(condition: bool, key: str, problem: str) -> None:
-    """Raise ConfigError(key, problem) unless ``condition`` holds (for ``__post_init__``)."""
-    if not condition:
-        raise ConfigError(key, problem)

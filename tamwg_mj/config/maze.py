@@ -1,33 +1,43 @@
-"""The T-maze: its config and the geometry every world and detector derives from it.
+"""The ``[maze]`` table: which maze (a preset or a text layout), its sizes, the food and the
+landmark posts around it. ``MazeConfig.layout`` is the ``Maze`` (tamwg_mj.maze) it builds.
 
 Frame: x east, y north, metres; headings in degrees counter-clockwise from +x (north = 90).
-The base corridor runs north along x = 0 from its closed south end at y = 0 to the junction, a
-square of side ``corridor_width`` centred at (0, junction_y). The two arms leave the junction
-west (left, seen from the start) and east (right) and end in closed walls.
+Every preset starts from a closed end at y = 0 on x = 0, facing north.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import Literal
 
-from tamwg_mj.config.loader import require
+from perception.colour import FOOD_COLOUR, POST_COLOURS
+from tamwg_mj.errors import ConfigError, require
+from tamwg_mj.maze import Maze, multiple_t, plus_maze, radial_maze, radial_platform, t_maze
+from tamwg_mj.maze import text_maze
+from tamwg_mj.maze.checks import check_places, check_reachable
 
-# Colours known to the generator and to the detectors: name -> linear RGB in [0, 1].
-# Hues are at least ~60 degrees apart, so HSV thresholds separate them robustly.
-COLOURS: dict[str, tuple[float, float, float]] = {
-    "red": (1.0, 0.0, 0.0),
-    "yellow": (1.0, 1.0, 0.0),
-    "green": (0.0, 1.0, 0.0),
-    "cyan": (0.0, 1.0, 1.0),
-    "blue": (0.0, 0.0, 1.0),
-    "magenta": (1.0, 0.0, 1.0),
-}
-FOOD_COLOUR = "green"
-
-# The robot's footprint radius (m): the maze must leave room for it (controllers/robot assets
-# use the same figure; see tamwg_mj.config.robot).
+# The nominal robot footprint radius (m); a run config checks the maze against its own robot.
 ROBOT_RADIUS = 0.11
+MAX_POSTS = 8
+MIN_LENGTH = 2 * ROBOT_RADIUS + 0.1   # shortest arm or base the robot turns round in (m)
+Preset = Literal["t", "plus", "multiple_t", "radial", "text"]
+# The keys each preset reads (beyond the common ones); any other preset key must keep its
+# default, so a key that would be ignored is refused instead.
+PRESET_KEYS: dict[str, tuple[str, ...]] = {
+    "t": ("base_length", "arm_length", "food_left", "food_right"),
+    "plus": ("arm_length",),
+    "multiple_t": ("base_length", "arm_length", "junctions"),
+    "radial": ("arm_length", "arms", "platform_radius"),
+    "text": ("layout", "place_names"),
+}
+
+
+def _finite(obj: object, *names: str) -> None:
+    for name in names:
+        v = getattr(obj, name)
+        require(math.isfinite(v), name, f"must be a finite number, got {v}")
 
 
 @dataclass(frozen=True)
@@ -37,15 +47,16 @@ class PostConfig:
     name: str = "post"             # label in outputs and recordings
     x: float = 0.0                 # position (m), outside the maze
     y: float = 0.0                 # (m)
-    colour: str = "red"            # its identity: red, yellow, cyan, blue or magenta
+    colour: str = "red"            # its identity: red, orange, yellow, cyan, azure, blue, violet, magenta or rose
     radius: float = 0.1            # (m)
     height: float = 1.2            # (m), must stand clear above the walls
 
     def __post_init__(self) -> None:
-        require(self.colour in COLOURS, "colour",
-                f"unknown colour {self.colour!r}; known colours: {', '.join(COLOURS)}")
         require(self.colour != FOOD_COLOUR, "colour",
                 f"{FOOD_COLOUR!r} is the food's colour; pick another for a post")
+        require(self.colour in POST_COLOURS, "colour",
+                f"unknown colour {self.colour!r}; known colours: {', '.join(POST_COLOURS)}")
+        _finite(self, "x", "y", "radius", "height")
         require(self.radius > 0, "radius", f"must be > 0 m, got {self.radius}")
         require(self.height > 0, "height", f"must be > 0 m, got {self.height}")
 
@@ -60,118 +71,172 @@ def _default_posts() -> tuple[PostConfig, ...]:
 
 @dataclass(frozen=True)
 class MazeConfig:
-    """Geometry of the T-maze, its start pose, food places and landmark posts.
+    """A maze, its start, food and landmark posts."""
 
-    ``food_left`` / ``food_right`` default (when empty) to the centre of the last
-    corridor-width square of each arm.
-    """
-
-    base_length: float = 2.0       # south wall to the junction's south edge (m)
-    arm_length: float = 1.5        # junction edge to the arm's end wall (m)
-    corridor_width: float = 0.5    # between the walls' inner faces (m)
+    preset: Preset = "t"           # t, plus, multiple_t, radial, or text (the layout below)
+    corridor_width: float = 0.5    # between the walls' inner faces (m); text: the cell size
+    base_length: float = 2.0       # t, multiple_t: start wall (stems: bend) to the junction's edge (m)
+    arm_length: float = 1.5        # junction (radial: platform) edge to an arm's end wall (m)
+    junctions: int = 2             # multiple_t: T units in a row
+    arms: int = 8                  # radial: 2, 4 or 8 arms along the compass directions
+    platform_radius: float = 0.0   # radial: apothem of the octagonal centre (m); 0 = smallest that keeps walls between the arms
+    layout: str = ""               # text: rows of '#' (wall), '.' (floor), letters (places)
+    place_names: tuple[str, ...] = ()  # text: "L=left" gives letter L the name left
     wall_height: float = 0.12      # low walls: posts stand above them (m)
     wall_thickness: float = 0.04   # (m)
-    start: tuple[float, float, float] = (0.0, 0.25, 90.0)  # x, y (m), heading (deg)
-    food_left: tuple[float, ...] = ()   # (x, y); () = arm end default
-    food_right: tuple[float, ...] = ()  # (x, y); () = arm end default
+    start: str | tuple[float, float, float] = ""  # start place, or [x, y (m), heading (deg)]; "" = the preset's (t: base)
+    food_left: tuple[float, ...] = ()   # t: (x, y) of the food in the left arm; () = its end
+    food_right: tuple[float, ...] = ()  # t: (x, y) of the food in the right arm; () = its end
     food_radius: float = 0.06      # green food cylinder (m)
     food_height: float = 0.12      # (m)
     posts: tuple[PostConfig, ...] = field(default_factory=_default_posts)
 
     def __post_init__(self) -> None:
-        w = self.corridor_width
-        require(w > 2 * ROBOT_RADIUS + 0.04, "corridor_width",
-                f"{w} m is narrower than the robot needs ({2 * ROBOT_RADIUS + 0.04:.2f} m)")
-        require(self.base_length >= 2 * ROBOT_RADIUS + 0.1, "base_length",
-                f"{self.base_length} m is shorter than the robot needs "
-                f"({2 * ROBOT_RADIUS + 0.1:.2f} m)")
-        require(self.arm_length >= 2 * ROBOT_RADIUS + 0.1, "arm_length",
-                f"{self.arm_length} m is shorter than the robot needs "
-                f"({2 * ROBOT_RADIUS + 0.1:.2f} m)")
-        require(self.wall_height > 0, "wall_height", f"must be > 0 m, got {self.wall_height}")
-        require(self.wall_thickness > 0, "wall_thickness",
-                f"must be > 0 m, got {self.wall_thickness}")
-        require(self.food_radius > 0, "food_radius", f"must be > 0 m, got {self.food_radius}")
-        require(self.food_height > 0, "food_height", f"must be > 0 m, got {self.food_height}")
+        _finite(self, "corridor_width", "base_length", "arm_length", "platform_radius",
+                "wall_height", "wall_thickness", "food_radius", "food_height")
+        self._check_preset_keys()
+        for key in ("corridor_width", "wall_height", "wall_thickness", "food_radius",
+                    "food_height"):
+            require(getattr(self, key) > 0, key, f"must be > 0 m, got {getattr(self, key)}")
+        maze = self.layout_maze        # builds (and caches) the maze: its own errors first
+        self._check_start(maze)
+        self._check_food(maze)
+        self._check_posts(maze)
+
+    def _check_preset_keys(self) -> None:
+        defaults = MazeConfig.__dataclass_fields__
+        used = PRESET_KEYS[self.preset]
+        for name, keys in PRESET_KEYS.items():
+            for key in keys:
+                f = defaults[key]
+                default = f.default_factory() if callable(f.default_factory) else f.default  # type: ignore[misc]
+                if key not in used and getattr(self, key) != default:
+                    users = [p for p, ks in PRESET_KEYS.items() if key in ks]
+                    raise ConfigError(key, f"applies to preset {' / '.join(users)} only, and "
+                                      f"this maze is preset '{self.preset}': remove the key or "
+                                      "change preset")
+
+    # --- the maze -----------------------------------------------------------------------------
+    @property
+    def layout_maze(self) -> Maze:
+        """The Maze this table describes (built once per distinct table)."""
+        return _build(self)
+
+    @property
+    def start_place(self) -> str | None:
+        """The start place's name, or None when the start is given as a pose."""
+        if isinstance(self.start, tuple):
+            return None
+        return self.start or self.layout_maze.start
+
+    @property
+    def start_pose(self) -> tuple[float, float, float]:
+        """The default start pose: the given one, or the start place's (facing out of it)."""
+        if isinstance(self.start, tuple):
+            return tuple(float(v) for v in self.start)  # type: ignore[return-value]
+        return self.layout_maze.place(self.start_place).pose
+
+    def place_pose(self, name: str) -> tuple[float, float, float]:
+        """Where a trial starting at place ``name`` puts the rat."""
+        if isinstance(self.start, tuple) and name == self.layout_maze.start:
+            return self.start_pose      # the T's start given as a pose
+        return self.layout_maze.place(name).pose
+
+    def food_xy(self, place: str) -> tuple[float, float]:
+        """Where food is placed when the protocol puts it at end place ``place``."""
+        override = {"left": self.food_left, "right": self.food_right}.get(place, ())
+        if self.preset == "t" and override:
+            return (float(override[0]), float(override[1]))
+        p = self.layout_maze.place(place)
+        return (p.x, p.y)
+
+    # --- checks -------------------------------------------------------------------------------
+    def _check_start(self, maze: Maze) -> None:
+        if isinstance(self.start, tuple):
+            require(all(math.isfinite(v) for v in self.start), "start",
+                    f"must be finite numbers, got {list(self.start)}")
+            sx, sy, _ = self.start
+            require(maze.inside(sx, sy, margin=ROBOT_RADIUS), "start",
+                    f"({sx}, {sy}) leaves no room for the robot inside the maze")
+            check_reachable(maze, (sx, sy))
+            return
+        name = self.start or maze.start
+        if name not in maze.place_names:
+            if self.preset == "text" and not self.start:
+                raise ConfigError("start", f"the layout has no start: mark one dead end with "
+                                  f"'{maze.start}' or name a place in start (places: "
+                                  f"{', '.join(maze.place_names)})")
+        check_places(maze, [name], "start", ends_only=True)
+        p = maze.place(name)
+        check_reachable(maze, (p.x, p.y))
+
+    def _check_food(self, maze: Maze) -> None:
         for key in ("food_left", "food_right"):
             value = getattr(self, key)
             require(len(value) in (0, 2), key, f"expected [x, y] or [], got {list(value)}")
             if value:
-                require(self.inside(value[0], value[1], margin=self.food_radius), key,
+                require(all(math.isfinite(v) for v in value), key, "must be finite numbers")
+                require(maze.inside(value[0], value[1], margin=self.food_radius), key,
                         f"({value[0]}, {value[1]}) is not inside the maze")
-        sx, sy, _ = self.start
-        require(self.inside(sx, sy, margin=ROBOT_RADIUS), "start",
-                f"({sx}, {sy}) leaves no room for the robot inside the maze")
-        require(len(self.posts) == 3, "posts", f"the T-maze has three posts, got {len(self.posts)}")
-        seen: dict[str, str] = {}
+
+    def _check_posts(self, maze: Maze) -> None:
+        require(1 <= len(self.posts) <= MAX_POSTS, "posts",
+                f"a maze has 1 to {MAX_POSTS} posts, got {len(self.posts)}")
+        colours: dict[str, str] = {}
+        names: set[str] = set()
         for i, post in enumerate(self.posts):
-            require(post.colour not in seen, f"posts[{i}].colour",
-                    f"{post.colour!r} is already the colour of post '{seen.get(post.colour)}'; "
+            require(post.colour not in colours, f"posts[{i}].colour",
+                    f"{post.colour!r} is already the colour of post '{colours.get(post.colour)}'; "
                     "each post needs its own colour")
-            seen[post.colour] = post.name
+            colours[post.colour] = post.name
+            require(post.name not in names, f"posts[{i}].name",
+                    f"'{post.name}' names two posts; each post needs its own name")
+            names.add(post.name)
             clearance = post.radius + self.wall_thickness
-            require(not self.inside(post.x, post.y, margin=-clearance), f"posts[{i}]",
+            require(not maze.inside(post.x, post.y, margin=-clearance), f"posts[{i}]",
                     f"post '{post.name}' at ({post.x}, {post.y}) stands inside the maze or its "
                     f"walls; move it at least {clearance:.2f} m outside the corridors")
             require(post.height > self.wall_height + 0.2, f"posts[{i}].height",
                     f"{post.height} m does not stand clear above the walls "
                     f"({self.wall_height} m); use > {self.wall_height + 0.2:.2f} m")
 
-    # --- derived geometry -------------------------------------------------------------------
-    @property
-    def junction_y(self) -> float:
-        """y of the junction's centre and of both arms' centre line."""
-        return self.base_length + self.corridor_width / 2
 
-    @property
-    def arm_end_x(self) -> float:
-        """|x| of the inner face of each arm's end wall."""
-        return self.corridor_width / 2 + self.arm_length
-
-    def food_position(self, arm: str) -> tuple[float, float]:
-        """Where food is placed when the protocol puts it in ``arm`` ('left' or 'right')."""
-        value = self.food_left if arm == "left" else self.food_right
-        if value:
-            return (float(value[0]), float(value[1]))
-        sign = -1.0 if arm == "left" else 1.0
-        return (sign * (self.arm_end_x - self.corridor_width / 2), self.junction_y)
-
-    def corridors(self) -> list[tuple[float, float, float, float]]:
-        """The free space as axis-aligned rectangles (xmin, xmax, ymin, ymax)."""
-        h = self.corridor_width / 2
-        return [
-            (-h, h, 0.0, self.base_length + self.corridor_width),
-            (-self.arm_end_x, self.arm_end_x, self.base_length, self.base_length + 2 * h),
-        ]
-
-    def inside(self, x: float, y: float, margin: float = 0.0) -> bool:
-        """Is (x, y) in the free space, at least ``margin`` from every wall face?
-
-        A negative margin grows the maze: ``inside(x, y, -r)`` is true within r of the corridors.
-        """
-        return any(x0 + margin <= x <= x1 - margin and y0 + margin <= y <= y1 - margin
-                   for x0, x1, y0, y1 in self.corridors())
-
-    def region(self, x: float, y: float) -> str:
-        """Name of the maze place containing (x, y): base, junction, left_arm, right_arm, outside."""
-        h = self.corridor_width / 2
-        if not self.inside(x, y):
-            return "outside"
-        if y < self.base_length:
-            return "base"
-        if x < -h:
-            return "left_arm"
-        if x > h:
-            return "right_arm"
-        return "junction"
+def _parse_names(pairs: tuple[str, ...]) -> dict[str, str]:
+    out: dict[str, str] = {}
+    for item in pairs:
+        letter, sep, name = item.partition("=")
+        if not sep or len(letter.strip()) != 1 or not name.strip():
+            raise ConfigError("place_names", f"{item!r}: expected \"X=name\" (one letter, "
+                              "a name)")
+        out[letter.strip()] = name.strip()
+    return out
 
 
-def wrap_deg(angle: float) -> float:
-    """Wrap an angle in degrees to [-180, 180)."""
-    return (angle + 180.0) % 360.0 - 180.0
+@lru_cache(maxsize=64)
+def _build(cfg: MazeConfig) -> Maze:
+    w = cfg.corridor_width
+    for key in PRESET_KEYS[cfg.preset]:
+        if key in ("base_length", "arm_length"):
+            require(getattr(cfg, key) >= MIN_LENGTH, key, f"{getattr(cfg, key)} m is shorter "
+                    f"than the robot needs ({MIN_LENGTH:.2f} m)")
+    if cfg.preset == "t":
+        return t_maze(w, cfg.base_length, cfg.arm_length)
+    if cfg.preset == "plus":
+        return plus_maze(w, cfg.arm_length)
+    if cfg.preset == "multiple_t":
+        require(1 <= cfg.junctions <= 8, "junctions", f"must be 1 to 8, got {cfg.junctions}")
+        require(cfg.arm_length >= 1.5 * w, "arm_length",
+                f"must leave room for the bend: use >= {1.5 * w:.2f} m")
+        return multiple_t(w, cfg.base_length, cfg.arm_length, cfg.junctions)
+    if cfg.preset == "radial":
+        smallest = radial_platform(w, cfg.wall_thickness)
+        a = cfg.platform_radius or smallest
+        require(a >= smallest - 1e-9, "platform_radius",
+                f"{a} m leaves no wall between neighbouring arms; use >= {smallest:.3f} m "
+                "(or 0 for the smallest)")
+        return radial_maze(w, cfg.arm_length, cfg.arms, a)
+    require(bool(cfg.layout.strip()), "layout", "preset 'text' needs a layout: rows of '#' "
+            "(wall), '.' (floor) and letters (places)")
+    return text_maze(cfg.layout, w, _parse_names(cfg.place_names),
+                     start=cfg.start if isinstance(cfg.start, str) and cfg.start else "S")
 
-
-def heading_vector(theta_deg: float) -> tuple[float, float]:
-    """Unit vector of a heading in degrees."""
-    t = math.radians(theta_deg)
-    return (math.cos(t), math.sin(t))

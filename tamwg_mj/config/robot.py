@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from tamwg_mj.config.loader import require
+from tamwg_mj.errors import require
 from tamwg_mj.config.maze import ROBOT_RADIUS
 
 

@@ -8,10 +8,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Literal, get_args
+from typing import Any, ClassVar, Literal, get_args
 
-from tamwg_mj.config.loader import build, read_toml, require
 from controllers.config import ControllerConfig
+from tamwg_mj.config.loader import build, read_toml
+from tamwg_mj.errors import require
+from tamwg_mj.maze.checks import check_places, check_reachable
 from tamwg_mj.config.maze import MazeConfig
 from tamwg_mj.config.robot import RobotConfig
 from tamwg_mj.model.params import ModelParams
@@ -24,26 +26,41 @@ FDL_BACKENDS: tuple[str, ...] = get_args(FdlBackend)
 
 @dataclass(frozen=True)
 class PhaseConfig:
-    """One phase of the protocol."""
+    """One phase of the protocol: where trials start, where the food is, when it ends."""
+
+    ALIASES: ClassVar[dict[str, str]] = {"until_both_arms": "until_all_arms"}
 
     name: str = "phase"            # shown in outputs (training / testing are scored)
-    trials: int = 1                # number of trials (at most, with until_both_arms)
-    food: Literal["none", "left", "right"] = "none"  # arm whose end holds food
-    # Habituation ends early once the rat has been in both arms [paper 4.1].
-    until_both_arms: bool = False  # end the phase once both arms were visited
+    trials: int = 1                # number of trials (at most, with until_all_arms)
+    food: str = "none"             # the arm end holding food: "none" or a place (t: left, right)
+    start: str | tuple[str, ...] = ""  # start place, or a list of them; "" = the maze's start
+    start_order: Literal["cycle", "random"] = "cycle"  # a list of starts: taken in turn, or drawn (seeded)
+    # Habituation ends early once the rat has been in every arm [paper 4.1: "both arms"].
+    until_all_arms: bool = False   # end the phase once every arm (but the start's) was entered
 
     def __post_init__(self) -> None:
         require(bool(self.name), "name", "must not be empty")
         require(self.trials >= 1, "trials", f"must be >= 1, got {self.trials}")
+        require(bool(self.food), "food", 'must be "none" or a place name')
+        if isinstance(self.start, tuple):
+            require(len(self.start) >= 1 and all(self.start), "start",
+                    "a list of starts needs at least one place name, none empty")
 
     @property
-    def food_arm(self) -> str | None:
+    def food_place(self) -> str | None:
         return None if self.food == "none" else self.food
+
+    @property
+    def starts(self) -> tuple[str, ...]:
+        """The start places named here (empty: the maze's start)."""
+        if isinstance(self.start, tuple):
+            return self.start
+        return (self.start,) if self.start else ()
 
 
 def _paper_protocol() -> tuple[PhaseConfig, ...]:
     return (
-        PhaseConfig("habituation", 8, "none", until_both_arms=True),
+        PhaseConfig("habituation", 8, "none", until_all_arms=True),
         PhaseConfig("training", 15, "left"),
         PhaseConfig("testing", 30, "right"),
     )
@@ -53,6 +70,7 @@ def _paper_protocol() -> tuple[PhaseConfig, ...]:
 class TrialConfig:
     """How a trial ends."""
 
+    end_at: Literal["dead_end", "food"] = "dead_end"  # dead_end: when the rat perceives one (or eats); food: only when it eats
     max_decisions: int = 25        # timeout: a trial that needs more ends as "timeout"
     max_trial_sim_s: float = 120.0  # physics: sim-time limit of one trial
 
@@ -117,6 +135,25 @@ class RunConfig:
         require(len(self.phase) >= 1, "phase", "the protocol needs at least one [[phase]]")
         names = [p.name for p in self.phase]
         require(len(set(names)) == len(names), "phase", f"phase names repeat: {names}")
+        self._check_maze_fits()
+
+    def _check_maze_fits(self) -> None:
+        """The maze against the robot, and the protocol's places against the maze."""
+        maze, m = self.maze.layout_maze, self.maze
+        r = self.robot.body_radius
+        require(m.corridor_width >= 2 * r + 0.04, "maze.corridor_width",
+                f"{m.corridor_width} m is narrower than the robot needs "
+                f"({2 * r + 0.04:.2f} m for a {r} m body radius)")
+        if isinstance(m.start, tuple):
+            require(maze.inside(m.start[0], m.start[1], margin=r), "maze.start",
+                    f"({m.start[0]}, {m.start[1]}) leaves no room for the robot inside the maze")
+        for i, phase in enumerate(self.phase):
+            check_places(maze, phase.starts, f"phase[{i}].start", ends_only=True)
+            if phase.food_place is not None:
+                check_places(maze, [phase.food_place], f"phase[{i}].food", ends_only=True)
+            for start in phase.starts or (m.start_place or maze.start,):
+                p = maze.place(start)
+                check_reachable(maze, (p.x, p.y))
 
 
 def load_run_config(path: str | Path | None = None, overrides: dict[str, Any] | None = None

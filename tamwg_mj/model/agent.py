@@ -13,12 +13,12 @@ from pathlib import Path
 
 import numpy as np
 
+from perception.compass import direction_to_heading
 from perception.percept import Percept
-from tamwg_mj.config.maze import MazeConfig
 from tamwg_mj.model.affordances_sl import AffordancesSL
 from tamwg_mj.model.drive import Drive
 from tamwg_mj.model.fdl import FdlKernel, FeatureDetectorLayer, InputPCL
-from tamwg_mj.model.motivation import ActionSelectionS, MotivationalS, direction_to_heading
+from tamwg_mj.model.motivation import ActionSelectionS, MotivationalS
 from tamwg_mj.model.params import N_CELLS, ModelParams
 from tamwg_mj.model.rat import Rat
 from tamwg_mj.model.state_io import check_compatible, read_saved, restore_agent, save_agent
@@ -43,23 +43,19 @@ class Decision:
     diagnostics: dict[str, object] = field(default_factory=dict)
 
 
-def maze_bounds(maze: MazeConfig) -> tuple[float, float, float, float]:
-    """The bounding box of the maze's free space (xmin, xmax, ymin, ymax)."""
-    rects = maze.corridors()
-    return (min(r[0] for r in rects), max(r[1] for r in rects),
-            min(r[2] for r in rects), max(r[3] for r in rects))
-
-
 class TamWgAgent:
     """The TAM-WG model."""
 
-    def __init__(self, params: ModelParams, maze: MazeConfig, seed: int, *,
+    def __init__(self, params: ModelParams, landmark_names: tuple[str, ...],
+                 bounds: tuple[float, float, float, float], seed: int, *,
                  fdl_kernel: FdlKernel | None = None) -> None:
-        """``fdl_kernel``: a compiled step for the feature detector layers (tamwg_mj.accel);
-        None runs the numpy reference code."""
+        """``landmark_names``: the landmarks the rat can tell apart (one LandmarksPS slot
+        each); ``bounds`` (xmin, xmax, ymin, ymax, m): the extent its DynamicRL covers;
+        ``fdl_kernel``: a compiled step for the feature detector layers (tamwg_mj.accel),
+        None runs the numpy reference code. The model sees no maze, only percepts."""
         self.params = params
-        self.landmark_names = tuple(p.colour for p in maze.posts)
-        self.start_xy = (maze.start[0], maze.start[1])
+        self.landmark_names = tuple(landmark_names)
+        self.start_xy = ((bounds[0] + bounds[1]) / 2, (bounds[2] + bounds[3]) / 2)
         seeds = np.random.SeedSequence(seed).spawn(2)
         init_rng = np.random.default_rng(seeds[0])
         self.rng = np.random.default_rng(seeds[1])       # the model's noise at run time
@@ -77,7 +73,7 @@ class TamWgAgent:
         self.AffordancesSL = AffordancesSL(params.tam, f.units)
         self.WallsPS = WallsPS()
         self.WallsFDL = fdl("WallsFDL", N_CELLS)
-        self.DynamicRL = DynamicRL(s, maze_bounds(maze))
+        self.DynamicRL = DynamicRL(s, bounds)
         self.PathIntFDL = fdl("PathIntFDL", s.drl_size ** 2)
         self.LandmarksPS = LandmarksPS(s, self.landmark_names)
         self.LandmarksFDL = [fdl(f"LandmarksFDL{k + 1}", 2 * N_CELLS) for k in range(n_lm)]
@@ -105,10 +101,12 @@ class TamWgAgent:
         check_compatible(self, meta, folder)
         restore_agent(self, arrays, meta)
 
-    def reset_trial(self, start_xy: tuple[float, float] | None = None) -> None:
-        """A new trial: the experimenter puts the rat back at the start."""
+    def reset_trial(self, start_xy: tuple[float, float]) -> None:
+        """A new trial: the experimenter puts the rat at ``start_xy`` (m), which anchors its
+        DynamicRL."""
+        self.start_xy = (float(start_xy[0]), float(start_xy[1]))
         self.Rat.reset_trial()
-        self.DynamicRL.reset(start_xy or self.start_xy)
+        self.DynamicRL.reset(self.start_xy)
         self.AffordancesSL.reset_trial()
         self.WorldGraphL.reset_trial()
         self.trial_step = 0

@@ -13,7 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from tamwg_mj.model.params import N_CELLS, N_DIRECTIONS, ActionParams, TAMParams, WGParams
-from tamwg_mj.model.schemas import TURN_CENTRES, absolute_direction, bump, turn_bumps, turn_to_cell
+from perception.compass import absolute_direction
+from tamwg_mj.model.schemas import TURN_CENTRES, bump, turn_bumps, turn_to_cell
 
 
 @dataclass(frozen=True)
@@ -108,7 +109,3 @@ def nearest_option(cell: int, options: list[int]) -> int:
     """The available turn whose bump is centred nearest to ``cell``."""
     return min(options, key=lambda t: min(abs(cell - c) for c in option_cells(t)))
 
-
-def direction_to_heading(direction: int) -> float:
-    """Absolute heading in degrees of a direction index."""
-    return float((direction % N_DIRECTIONS) * 45)

@@ -1,14 +1,16 @@
 """Every parameter of the TAM-WG model, in one place, with its default and its source.
 
-Sources: [P] the seed paper (Barrera & Weitzenfeld), [V]/[R] the reference facts in
-shared/reference/tamwg-facts.md (section given), [D] our design choice (docs/model.md says why).
+Sources: [P] the seed paper (Barrera & Weitzenfeld), [V]/[R] facts read from the public NSL and
+Java implementations (docs/reference.md, section given), [D] our design choice (docs/model.md
+says why).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from tamwg_mj.config.loader import require
+from perception.compass import N_DIRECTIONS as COMPASS_DIRECTIONS
+from tamwg_mj.errors import require
 
 
 def _positive(obj: object, *names: str) -> None:
@@ -29,7 +31,7 @@ def _unit(obj: object, *names: str) -> None:
         require(0 <= v <= 1, name, f"must be in [0, 1], got {v}")
 
 N_CELLS = 80          # [P] cells of every linear perceptual schema
-N_DIRECTIONS = 8      # [P] the eight directions the rat can point to
+N_DIRECTIONS = COMPASS_DIRECTIONS   # [P] the eight directions the rat can point to
 
 
 @dataclass(frozen=True)

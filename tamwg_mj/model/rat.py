@@ -11,9 +11,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from perception.compass import heading_index as snapped_index, snap_turn
 from perception.percept import Percept
-from tamwg_mj.model.params import N_DIRECTIONS
-from tamwg_mj.model.schemas import snap_turn
 
 
 @dataclass(frozen=True)
@@ -43,7 +42,7 @@ class Rat:
         x, y, theta = (float(v) for v in odometry)
         moved = (0.0, 0.0) if self._last_xy is None else (x - self._last_xy[0], y - self._last_xy[1])
         self._last_xy = (x, y)
-        heading_index = int(round(theta / 45.0)) % N_DIRECTIONS
+        heading_index = snapped_index(theta)
         # The model thinks in eight directions, so openings are snapped to 45 degrees; landmark
         # and food bearings stay relative to the actual heading (the schemas code them finely).
         turns: dict[int, float] = {}

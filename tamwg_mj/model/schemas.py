@@ -11,7 +11,8 @@ from functools import lru_cache
 
 import numpy as np
 
-from tamwg_mj.model.params import N_CELLS, N_DIRECTIONS, SchemaParams
+from perception.compass import snap_turn
+from tamwg_mj.model.params import N_CELLS, SchemaParams
 
 CELLS = np.arange(N_CELLS, dtype=float)
 TURN_CENTRES = {t: 4 + (180 - t) // 5 for t in range(-180, 181, 45)}   # turn deg -> cell
@@ -61,13 +62,6 @@ def turn_bumps(turns: list[float], heights: list[float], sigma: float) -> np.nda
     for turn, h in zip(turns, heights):
         out += h * _unit_bump(float(turn), float(sigma))
     return out
-
-
-def snap_turn(turn_deg: float) -> int:
-    """The nearest of the eight turns (multiples of 45), with 180 for the way back."""
-    t = int(round(turn_deg / 45.0)) * 45
-    t = ((t + 180) % 360) - 180
-    return 180 if t == -180 else t
 
 
 class AffordancesPS:
@@ -157,12 +151,3 @@ class DynamicRL:
         out[out < TAIL_CUT] = 0.0
         return out.ravel()
 
-
-def relative_index(turn_deg: float) -> int:
-    """Number of 45-degree steps of a turn, counter-clockwise positive, in [-3, 4]."""
-    return int(round(snap_turn(turn_deg) / 45.0)) if snap_turn(turn_deg) != 180 else 4
-
-
-def absolute_direction(heading_index: int, turn_deg: float) -> int:
-    """The absolute direction index (0..7, 45 degrees each, 0 = east) after a turn."""
-    return (heading_index + relative_index(turn_deg)) % N_DIRECTIONS

@@ -8,6 +8,7 @@ counters, the random generator's state), each atomically (a temporary file, then
 from __future__ import annotations
 
 import io
+import dataclasses
 import json
 import os
 import zipfile
@@ -16,12 +17,16 @@ from typing import Any
 
 import numpy as np
 
-from tamwg_mj.config.loader import to_dict
 from tamwg_mj.errors import UserError
 from tamwg_mj.model.params import N_DIRECTIONS
 from tamwg_mj.model.world_graph import Arc, Node
 
 FORMAT_VERSION = 1
+
+
+def _plain(params: Any) -> Any:
+    """The parameters as JSON data (tuples as lists), as they are saved."""
+    return json.loads(json.dumps(dataclasses.asdict(params)))
 
 
 def atomic_write_bytes(path: Path, data: bytes, *, durable: bool = False) -> None:
@@ -80,7 +85,7 @@ def agent_meta(agent: Any) -> dict[str, Any]:
     return {
         "format_version": FORMAT_VERSION,
         "kind": "tamwg-mj agent",
-        "params": to_dict(agent.params),
+        "params": _plain(agent.params),
         "landmarks": list(agent.landmark_names),
         "drive": agent.Drive.hunger,
         "trial_step": agent.trial_step,
@@ -125,7 +130,7 @@ def read_saved(folder: str | Path) -> tuple[dict[str, np.ndarray], dict[str, Any
 
 def check_compatible(agent: Any, meta: dict[str, Any], folder: str | Path) -> None:
     """A saved state fits only an agent built with the same parameters and landmarks."""
-    if meta.get("params") != to_dict(agent.params) or \
+    if meta.get("params") != _plain(agent.params) or \
             tuple(meta.get("landmarks", ())) != tuple(agent.landmark_names):
         raise UserError(f"saved model in '{folder}' was made with other model parameters "
                         "or another maze; load it with the config it was saved with")

@@ -18,7 +18,7 @@ import rerun as rr
 from tamwg_mj.config.run import PhaseConfig, RunConfig
 from tamwg_mj.errors import UserError
 from tamwg_mj.model.agent import Decision, TamWgAgent
-from tamwg_mj.model.motivation import direction_to_heading
+from perception.compass import direction_to_heading
 from tamwg_mj.model.params import N_DIRECTIONS
 from tamwg_mj.recording import paths as P
 from tamwg_mj.recording import scene

@@ -12,8 +12,8 @@ from typing import Sequence
 import numpy as np
 import rerun as rr
 
-from tamwg_mj.config.maze import COLOURS, FOOD_COLOUR, MazeConfig
-from tamwg_mj.geometry import maze_segments
+from perception.colour import COLOURS, FOOD_COLOUR
+from tamwg_mj.config.maze import MazeConfig
 from tamwg_mj.model.world_graph import WorldGraphL
 from tamwg_mj.recording import paths as P
 
@@ -39,7 +39,7 @@ def rgb255(colour: tuple[float, float, float]) -> tuple[int, int, int]:
 
 
 def walls(maze: MazeConfig) -> rr.LineStrips2D:
-    segs = maze_segments(maze)
+    segs = maze.layout_maze.walls
     strips = [flip([(s[0], s[1]), (s[2], s[3])]) for s in segs]
     return rr.LineStrips2D(strips, radii=0.02, colors=WALL_RGB)
 

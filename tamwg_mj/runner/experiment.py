@@ -15,10 +15,12 @@ import time
 from pathlib import Path
 from typing import Callable
 
+import numpy as np
+
 from tamwg_mj.accel import fdl_kernel
 from tamwg_mj.config.dump import to_toml
 from tamwg_mj.config.loader import to_dict
-from tamwg_mj.config.run import RunConfig, load_run_config
+from tamwg_mj.config.run import PhaseConfig, RunConfig, load_run_config
 from tamwg_mj.errors import UserError
 from tamwg_mj.model.agent import TamWgAgent
 from tamwg_mj.model.state_io import atomic_write_bytes
@@ -36,7 +38,7 @@ def make_world(cfg: RunConfig) -> TrialWorld:
     """The world the config asks for."""
     if cfg.world == "kinematic":
         from tamwg_mj.worlds.kinematic import KinematicWorld
-        return KinematicWorld(cfg.maze, cfg.robot.reach_radius)
+        return KinematicWorld(cfg.maze, cfg.robot.reach_radius, cfg.robot.body_radius)
     from tamwg_mj.worlds.physics import PhysicsWorld
     return PhysicsWorld(cfg)
 
@@ -64,8 +66,32 @@ def _line(rec: TrialRecord) -> str:
 
 
 def build_agent(cfg: RunConfig) -> TamWgAgent:
-    """The model of a run, on the feature detector backend the config names."""
-    return TamWgAgent(cfg.model, cfg.maze, cfg.seed, fdl_kernel=fdl_kernel(cfg.fdl_backend))
+    """The model of a run, on the feature detector backend the config names: it knows the
+    landmarks' identities and the extent of its maps, never the maze."""
+    return TamWgAgent(cfg.model, tuple(p.colour for p in cfg.maze.posts),
+                      cfg.maze.layout_maze.bounds, cfg.seed,
+                      fdl_kernel=fdl_kernel(cfg.fdl_backend))
+
+
+def trial_start(cfg: RunConfig, phase: PhaseConfig, phase_trial: int, trial: int) -> str:
+    """The start place of a trial: the phase's (in turn or drawn, seeded by the trial so a
+    resumed run draws the same), else the maze's."""
+    starts = phase.starts
+    if not starts:
+        return cfg.maze.start_place or cfg.maze.layout_maze.start
+    if phase.start_order == "random":
+        rng = np.random.default_rng(np.random.SeedSequence([cfg.seed, trial, 0x57A7]))
+        return starts[int(rng.integers(len(starts)))]
+    return starts[(phase_trial - 1) % len(starts)]
+
+
+def arms_to_visit(cfg: RunConfig, phase: PhaseConfig) -> set[str]:
+    """The arms a phase that runs until every arm was entered waits for: all but the
+    start arms'."""
+    layout = cfg.maze.layout_maze
+    starts = phase.starts or (cfg.maze.start_place or layout.start,)
+    start_arms = {layout.arm_at(*cfg.maze.place_pose(s)[:2]) for s in starts}
+    return set(layout.arms) - start_arms
 
 
 def run_experiment(cfg: RunConfig, out_dir: Path, *, world: TrialWorld | None = None,
@@ -97,19 +123,23 @@ def run_experiment(cfg: RunConfig, out_dir: Path, *, world: TrialWorld | None = 
                 phase = cfg.phase[state.phase_index]
                 if on_phase is not None:
                     on_phase(phase.name)
+                to_visit = arms_to_visit(cfg, phase)
                 while True:
                     k = state.phase_trial + 1
+                    n = state.trials_done + 1
                     rec = run_trial(world, agent, cfg.maze, phase, cfg.trial, phase_trial=k,
-                                    trial=state.trials_done + 1, on_step=on_step)
+                                    trial=n, start=trial_start(cfg, phase, k, n),
+                                    on_step=on_step)
                     records.append(rec)
                     fh.write(_line(rec))
                     fh.flush()
                     os.fsync(fh.fileno())
                     state.phase_trial, state.trials_done = k, state.trials_done + 1
-                    if rec.choice != "none" and rec.choice not in state.arms_seen:
-                        state.arms_seen.append(rec.choice)
-                    both = {"left", "right"} <= set(state.arms_seen)
-                    phase_over = k >= phase.trials or (phase.until_both_arms and both)
+                    for arm in rec.arms:
+                        if arm not in state.arms_seen:
+                            state.arms_seen.append(arm)
+                    explored = to_visit <= set(state.arms_seen)
+                    phase_over = k >= phase.trials or (phase.until_all_arms and explored)
                     if phase_over:
                         state.phase_nodes[phase.name] = agent.WorldGraphL.n_nodes
                         state.phase_index += 1

@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+from functools import lru_cache
 from importlib import metadata
 from typing import Any
 
+from perception.openings import OPENING_DEPTH
 from tamwg_mj.config.run import RunConfig
+from tamwg_mj.maze.checks import expected_wg_nodes
 from tamwg_mj.runner.trial import TrialRecord, is_correct
 
 CRITERION_RUN = 5      # consecutive correct choices that make the criterion
@@ -33,7 +36,18 @@ def package_versions() -> dict[str, str | None]:
     return out
 
 
-def phase_summary(records: list[TrialRecord], wg_nodes_end: int | None) -> dict[str, Any]:
+def expected_nodes(cfg: RunConfig) -> int:
+    """World-graph nodes the paper's rule gives for this maze after full exploration."""
+    return _expected(cfg.maze.layout_maze, cfg.robot.body_radius)
+
+
+@lru_cache(maxsize=16)
+def _expected(maze: Any, half_width: float) -> int:
+    return expected_wg_nodes(maze, half_width, OPENING_DEPTH)
+
+
+def phase_summary(records: list[TrialRecord], wg_nodes_end: int | None,
+                  expected: int | None = None) -> dict[str, Any]:
     correct = [is_correct(r) for r in records]
     scored = [c for c in correct if c is not None]
     return {
@@ -41,6 +55,7 @@ def phase_summary(records: list[TrialRecord], wg_nodes_end: int | None) -> dict[
         "correct_rate": (sum(scored) / len(scored)) if scored else None,
         "trials_to_criterion": trials_to_criterion(scored) if scored else None,
         "wg_nodes_end": wg_nodes_end,
+        "expected_wg_nodes": expected,
         "choices": [r.choice for r in records],
         "outcomes": {o: sum(r.outcome == o for r in records) for o in ("food", "arm_end", "timeout")},
         "sim_time_s": round(sum(r.sim_time_s for r in records), 6),
@@ -50,14 +65,17 @@ def phase_summary(records: list[TrialRecord], wg_nodes_end: int | None) -> dict[
 def summarise(records: list[TrialRecord], cfg: RunConfig, phase_nodes: dict[str, int], *,
               wall_time_s: float, config: dict[str, Any]) -> dict[str, Any]:
     phases = {}
+    expected = expected_nodes(cfg)
     for phase in cfg.phase:
         recs = [r for r in records if r.phase == phase.name]
-        phases[phase.name] = phase_summary(recs, phase_nodes.get(phase.name))
+        phases[phase.name] = phase_summary(recs, phase_nodes.get(phase.name), expected)
     sim = sum(r.sim_time_s for r in records)
     return {
         "format_version": 1,
         "seed": cfg.seed,
         "world": cfg.world,
+        "maze": {"preset": cfg.maze.preset, "places": list(cfg.maze.layout_maze.place_names),
+                 "arms": list(cfg.maze.layout_maze.arms), "expected_wg_nodes": expected},
         "phases": phases,
         "totals": {
             "trials": len(records),

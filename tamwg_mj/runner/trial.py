@@ -1,11 +1,18 @@
-"""One trial of the experiment: sense -> model step -> act, until food, an arm end or timeout."""
+"""One trial of the experiment: sense -> model step -> act, until food, a dead end or timeout.
+
+The experimenter's view (which arm the rat is in, where it ended) comes from the maze and the
+true pose; when the trial ends comes from what the rat perceives: it has eaten, or it stands
+in a dead end (nothing open but the way back).
+"""
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable
 
+from perception.openings import OPENING_DEPTH
+from perception.percept import Percept
 from tamwg_mj.config.maze import MazeConfig
 from tamwg_mj.config.run import PhaseConfig, TrialConfig
 from tamwg_mj.model.agent import Decision, FoodSignal, TamWgAgent
@@ -19,10 +26,10 @@ class TrialRecord:
     phase: str
     phase_trial: int        # 1-based within the phase
     trial: int              # 1-based over the run
-    food_arm: str           # "left", "right" or "none"
-    choice: str             # first arm entered: "left", "right" or "none"
+    food_arm: str           # the arm end holding food, or "none"
+    choice: str             # the first arm entered (but the start's), or "none"
     rewarded: bool
-    outcome: str            # "food", "arm_end" or "timeout"
+    outcome: str            # "food", "arm_end" (a dead end) or "timeout"
     decisions: int
     sim_time_s: float
     wall_time_s: float
@@ -32,12 +39,14 @@ class TrialRecord:
     affordance_states: int
     merges: int
     blocked_moves: int
+    start: str = ""         # the start place
+    end_place: str = "none"  # the end place where the trial ended, or "none"
+    arms: list[str] = field(default_factory=list)   # every arm entered, in order
 
 
-def at_arm_end(maze: MazeConfig, x: float, y: float) -> bool:
-    """In the last corridor-width square of an arm."""
-    region = maze.region(x, y)
-    return region in ("left_arm", "right_arm") and abs(x) >= maze.arm_end_x - maze.corridor_width
+def perceives_dead_end(percept: Percept) -> bool:
+    """Nothing is open but the way back, and the wall ahead is near: a dead end."""
+    return set(percept.openings_deg) <= {180.0} and percept.forward_clearance_m < OPENING_DEPTH
 
 
 # A hook the recorder uses: called after every model step with (sensed, decision, agent).
@@ -45,13 +54,19 @@ StepHook = Callable[[Sensed, Decision, TamWgAgent], None]
 
 
 def run_trial(world: TrialWorld, agent: TamWgAgent, maze: MazeConfig, phase: PhaseConfig,
-              trial_cfg: TrialConfig, *, phase_trial: int, trial: int,
+              trial_cfg: TrialConfig, *, phase_trial: int, trial: int, start: str,
               on_step: StepHook | None = None) -> TrialRecord:
-    """Run one trial from the start pose and return its record."""
+    """Run one trial from place ``start`` and return its record."""
     wall0 = time.perf_counter()
-    world.start_trial(food_arm=phase.food_arm, start_pose=maze.start, trial=trial)
-    agent.reset_trial((maze.start[0], maze.start[1]))
-    choice, outcome, rewarded = "none", "timeout", False
+    layout = maze.layout_maze
+    pose = maze.place_pose(start)
+    food = phase.food_place
+    world.start_trial(food_xy=None if food is None else maze.food_xy(food), start_pose=pose,
+                      trial=trial)
+    agent.reset_trial((pose[0], pose[1]))
+    start_arm = layout.arm_at(pose[0], pose[1])
+    arms: list[str] = []
+    outcome, rewarded, end_place = "timeout", False, "none"
     decisions, path, blocked = 0, 0.0, 0
     sim0: float | None = None
     sim_now = 0.0
@@ -64,29 +79,34 @@ def run_trial(world: TrialWorld, agent: TamWgAgent, maze: MazeConfig, phase: Pha
         if on_step is not None:
             on_step(sensed, decision, agent)
         x, y, _ = sensed.true_pose
-        region = maze.region(x, y)
-        if choice == "none" and region in ("left_arm", "right_arm"):
-            choice = "left" if region == "left_arm" else "right"
+        arm = layout.arm_at(x, y)
+        if arm is not None and arm != start_arm and arm not in arms:
+            arms.append(arm)
         if sensed.food_eaten:
             outcome, rewarded = "food", True
             break
-        if at_arm_end(maze, x, y):
+        moved = decisions > 1
+        if moved and trial_cfg.end_at == "dead_end" and perceives_dead_end(sensed.percept):
             outcome = "arm_end"
+            near = layout.nearest_end(x, y, within=layout.corridor_width)
+            end_place = near.name if near is not None else "none"
             break
         if decisions >= trial_cfg.max_decisions or sim_now - sim0 >= trial_cfg.max_trial_sim_s:
             break
         result = world.act(decision)
         path += result.distance_m
         blocked += result.status != "done"
+    if outcome == "food" and food is not None:
+        end_place = food
     nodes = agent.WorldGraphL
     return TrialRecord(
         phase=phase.name, phase_trial=phase_trial, trial=trial, food_arm=phase.food,
-        choice=choice, rewarded=rewarded, outcome=outcome, decisions=decisions,
-        sim_time_s=round(sim_now - (sim0 or 0.0), 6),
+        choice=arms[0] if arms else "none", rewarded=rewarded, outcome=outcome,
+        decisions=decisions, sim_time_s=round(sim_now - (sim0 or 0.0), 6),
         wall_time_s=round(time.perf_counter() - wall0, 4),
         path_length_m=round(path, 6), wg_nodes=nodes.n_nodes, wg_edges=nodes.n_arcs,
         affordance_states=agent.AffordancesSL.n_states, merges=nodes.merges,
-        blocked_moves=blocked)
+        blocked_moves=blocked, start=start, end_place=end_place, arms=arms)
 
 
 def is_correct(record: TrialRecord) -> bool | None:
@@ -94,5 +114,3 @@ def is_correct(record: TrialRecord) -> bool | None:
     if record.food_arm == "none":
         return None
     return record.choice == record.food_arm
-
-

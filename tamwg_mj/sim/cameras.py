@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from perception.camera import CameraModel, default_cameras
-from tamwg_mj.config.maze import wrap_deg
+from perception.compass import wrap_deg
 from tamwg_mj.config.robot import RobotConfig
 
 # One record type for the cameras, shared with the detectors: the World hands perception

@@ -1,4 +1,4 @@
-"""Generate the T-maze + robot MJCF from (MazeConfig, RobotConfig) with dm_control's ``mjcf``.
+"""Generate the maze + robot MJCF from (MazeConfig, RobotConfig) with dm_control's ``mjcf``.
 
 The XML text is a pure function of the two configs (the committed default asset
 ``assets/mjcf/tmaze.xml`` is its output for the defaults; tests/test_assets.py checks that).
@@ -14,9 +14,9 @@ import numpy as np
 from tamwg_mj.sim._mujoco import mujoco  # noqa: F401  (before dm_control, which imports it)
 from dm_control import mjcf  # noqa: E402
 
-from tamwg_mj.config.maze import COLOURS, FOOD_COLOUR, MazeConfig  # noqa: E402
+from perception.colour import COLOURS, FOOD_COLOUR  # noqa: E402
+from tamwg_mj.config.maze import MazeConfig  # noqa: E402
 from tamwg_mj.config.robot import RobotConfig  # noqa: E402
-from tamwg_mj.geometry import maze_segments  # noqa: E402
 from tamwg_mj.sim import names  # noqa: E402
 from tamwg_mj.sim.cameras import camera_infos, fovy_deg, range_camera_specs  # noqa: E402
 
@@ -40,31 +40,63 @@ def _xyaxes(yaw_deg: float) -> list[float]:
     return _r([s, -c, 0.0, 0.0, 0.0, 1.0])  # x = right of the view, y = up
 
 
-def wall_boxes(maze: MazeConfig) -> list[tuple[list[float], list[float]]]:
-    """(centre, half-sizes) of one box per inner wall face, each box just outside its face.
+# The lit colour of an emissive material is rgb x (1 + the lights), clipped at 1. A primary
+# (channels 0 or 1) keeps its hue when clipped; a mixed colour (orange, azure, ...) would not,
+# so its rgb is scaled below the clip of the brightest lighting: ambient + diffuse + top light.
+MAX_LIGHT = 0.55 + 0.25 + 0.35
+
+
+def render_rgb(colour: str) -> tuple[float, float, float]:
+    """The material rgb that renders palette colour ``colour`` with its own hue."""
+    rgb = COLOURS[colour]
+    if all(c in (0.0, 1.0) for c in rgb):
+        return rgb
+    return tuple(c / (1.0 + MAX_LIGHT) for c in rgb)  # type: ignore[return-value]
+
+
+def _neighbours(segs: np.ndarray) -> tuple[list[int], list[int]]:
+    """For each wall face, the face ending where it starts and the one starting where it ends."""
+    starts = {(round(s[0], 9), round(s[1], 9)): i for i, s in enumerate(segs)}
+    ends = {(round(s[2], 9), round(s[3], 9)): i for i, s in enumerate(segs)}
+    prev = [ends.get((round(s[0], 9), round(s[1], 9)), i) for i, s in enumerate(segs)]
+    nxt = [starts.get((round(s[2], 9), round(s[3], 9)), i) for i, s in enumerate(segs)]
+    return prev, nxt
+
+
+def wall_boxes(maze: MazeConfig) -> list[tuple[list[float], list[float], list[float] | None]]:
+    """(centre, half-sizes, quaternion or None) of one box per inner wall face, each box just
+    outside its face.
 
     Boxes are extended by the wall thickness at convex corners (closing the corner) and not
-    at reflex ones, where an extension would stick into the neighbouring corridor.
+    at reflex ones, where an extension would stick into the neighbouring corridor. Faces run
+    with the free space on their left; axis-aligned boxes carry no rotation.
     """
-    segs = maze_segments(maze)
+    segs = maze.layout_maze.walls
     t, hz = maze.wall_thickness, maze.wall_height / 2
-    n = len(segs)
     dirs = [np.array([s[2] - s[0], s[3] - s[1]]) / np.hypot(s[2] - s[0], s[3] - s[1]) for s in segs]
+    prev, nxt = _neighbours(segs)
 
-    def convex(a: np.ndarray, b: np.ndarray) -> bool:  # the outline runs counter-clockwise
-        return float(a[0] * b[1] - a[1] * b[0]) > 0
+    def convex(a: np.ndarray, b: np.ndarray) -> bool:   # a left turn: the corner is convex
+        return float(a[0] * b[1] - a[1] * b[0]) > 1e-9
 
     boxes = []
     for i, s in enumerate(segs):
         u = dirs[i]
-        normal = np.array([u[1], -u[0]])  # outward: right of a CCW outline
-        ext0 = t if convex(dirs[i - 1], u) else 0.0
-        ext1 = t if convex(u, dirs[(i + 1) % n]) else 0.0
+        normal = np.array([u[1], -u[0]])  # outward: right of the face
+        ext0 = t if prev[i] != i and convex(dirs[prev[i]], u) else 0.0
+        ext1 = t if nxt[i] != i and convex(u, dirs[nxt[i]]) else 0.0
         length = float(np.hypot(s[2] - s[0], s[3] - s[1]))
         mid = (s[:2] + s[2:]) / 2 + u * (ext1 - ext0) / 2 + normal * t / 2
         along = (length + ext0 + ext1) / 2
-        half = [along, t / 2] if abs(u[0]) > 0.5 else [t / 2, along]
-        boxes.append((_r([mid[0], mid[1], hz]), _r([*half, hz])))
+        quat = None
+        if abs(u[0]) > 1 - 1e-9:
+            half = [along, t / 2]
+        elif abs(u[1]) > 1 - 1e-9:
+            half = [t / 2, along]
+        else:
+            yaw = np.arctan2(u[1], u[0]) / 2
+            half, quat = [along, t / 2], _r([np.cos(yaw), 0.0, 0.0, np.sin(yaw)])
+        boxes.append((_r([mid[0], mid[1], hz]), _r([*half, hz]), quat))
     return boxes
 
 
@@ -73,17 +105,19 @@ def _add_world(root: mjcf.RootElement, maze: MazeConfig) -> None:
     asset.add("material", name="floor", rgba=_r([FLOOR_GREY] * 3 + [1]), reflectance=0,
               specular=0, shininess=0)
     asset.add("material", name="wall", rgba=_r([WALL_GREY] * 3 + [1]), specular=0, shininess=0)
-    xs = [abs(s[0]) for s in maze_segments(maze)] + [abs(p.x) for p in maze.posts]
-    ys = [abs(s[1]) for s in maze_segments(maze)] + [abs(p.y) for p in maze.posts]
+    segs = maze.layout_maze.walls
+    xs = [abs(s[0]) for s in segs] + [abs(p.x) for p in maze.posts]
+    ys = [abs(s[1]) for s in segs] + [abs(p.y) for p in maze.posts]
     extent = _r([max(xs) + 1.0, max(ys) + 1.0, 0.1], 3)
     world.add("geom", name=names.FLOOR, type="plane", size=extent, material="floor")
     world.add("light", name="top", directional=True, castshadow=False, pos=[0, 0, 5],
               dir=[0, 0, -1], diffuse=[0.35] * 3, specular=[0, 0, 0])
-    for i, (pos, size) in enumerate(wall_boxes(maze)):
+    for i, (pos, size, quat) in enumerate(wall_boxes(maze)):
+        extra = {} if quat is None else {"quat": quat}
         world.add("geom", name=f"{names.WALL_PREFIX}{i}", type="box", pos=pos, size=size,
-                  material="wall")
+                  material="wall", **extra)
     for post in maze.posts:
-        asset.add("material", name=f"post_{post.colour}", rgba=_r([*COLOURS[post.colour], 1]),
+        asset.add("material", name=f"post_{post.colour}", rgba=_r([*render_rgb(post.colour), 1]),
                   emission=1, specular=0, shininess=0)
         world.add("geom", name=post.name, type="cylinder", material=f"post_{post.colour}",
                   pos=_r([post.x, post.y, post.height / 2]), size=_r([post.radius, post.height / 2]))
@@ -96,15 +130,16 @@ def _add_world(root: mjcf.RootElement, maze: MazeConfig) -> None:
     food.add("geom", name=names.FOOD_GEOM, type="cylinder", material=names.FOOD_MATERIAL,
              size=_r([maze.food_radius, maze.food_height / 2]), pos=_r([0, 0, maze.food_height / 2]),
              contype=0, conaffinity=0)
-    mid_y = (maze.base_length + maze.corridor_width) / 2
-    world.add("camera", name=names.OVERVIEW_CAMERA, pos=_r([0, mid_y, 2 * maze.arm_end_x + 1]),
-              xyaxes=[1, 0, 0, 0, 1, 0], fovy=60)
+    x0, x1, y0, y1 = maze.layout_maze.bounds
+    cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
+    world.add("camera", name=names.OVERVIEW_CAMERA,
+              pos=_r([cx, cy, 2 * max(x1 - cx, y1 - cy) + 1]), xyaxes=[1, 0, 0, 0, 1, 0], fovy=60)
 
 
 def _add_robot(root: mjcf.RootElement, maze: MazeConfig, robot: RobotConfig) -> None:
     asset = root.asset
     asset.add("material", name="robot", rgba=_r([ROBOT_GREY] * 3 + [1]), specular=0)
-    x, y, heading = maze.start
+    x, y, heading = maze.start_pose
     half = np.radians(heading) / 2
     body = root.worldbody.add("body", name=names.ROBOT_BODY, pos=_r([x, y, robot.axle_height_m]),
                               quat=_r([np.cos(half), 0, 0, np.sin(half)]))
@@ -150,7 +185,7 @@ def _add_robot(root: mjcf.RootElement, maze: MazeConfig, robot: RobotConfig) -> 
 
 def build_mjcf(maze: MazeConfig, robot: RobotConfig) -> mjcf.RootElement:
     """The whole scene as a dm_control MJCF element tree."""
-    root = mjcf.RootElement(model="tamwg_tmaze")
+    root = mjcf.RootElement(model=f"tamwg_{maze.preset}maze")
     root.compiler.angle = "radian"
     root.option.timestep = robot.timestep
     root.option.integrator = "implicitfast"

@@ -19,7 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from perception.camera import CameraModel, bearing_to_u
-from tamwg_mj.config.maze import FOOD_COLOUR, wrap_deg
+from perception.colour import FOOD_COLOUR
+from perception.compass import wrap_deg
 from tamwg_mj.geometry import FIELD_OF_VIEW_DEG
 from tamwg_mj.sim import names
 from tamwg_mj.sim._mujoco import mujoco

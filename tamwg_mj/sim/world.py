@@ -1,4 +1,4 @@
-"""The physical world: the T-maze and the robot in MuJoCo (the only module stepping MuJoCo).
+"""The physical world: the maze and the robot in MuJoCo (the only module stepping MuJoCo).
 
 Wheel commands are rim speeds in m/s (clipped to the actuators' range). Odometry runs at the
 physics rate: distance from the quantised encoders (through wheel radii that carry a small,
@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import math
 import os
-from typing import Literal
 
 import numpy as np
 
-from tamwg_mj.config.maze import MazeConfig, wrap_deg
+from perception.compass import wrap_deg
+from tamwg_mj.config.maze import MazeConfig
 from tamwg_mj.config.robot import RobotConfig
 from tamwg_mj.errors import UserError
 from tamwg_mj.sim import names
@@ -24,8 +24,6 @@ from tamwg_mj.sim.assets import read_default_xml
 from tamwg_mj.sim.cameras import CameraInfo, camera_infos, range_ray_bearings_deg
 from tamwg_mj.sim.mjcf_builder import FOOD_PARKED, ROBOT_GEOM_GROUP, build_xml
 from tamwg_mj.sim.observation import Observation, Pose
-
-Arm = Literal["left", "right"]
 
 EGL_HELP = ("offscreen rendering failed (MUJOCO_GL={gl}: {exc}); install the EGL/Mesa "
             "libraries (apt-get install libegl1 libgl1-mesa-dri) and set MUJOCO_GL=egl before "
@@ -43,7 +41,7 @@ def _yaw_deg(quat: np.ndarray) -> float:
 
 
 class World:
-    """T-maze + robot physics with noisy odometry, rangefinders and three cameras."""
+    """Maze + robot physics with noisy odometry, rangefinders and three cameras."""
 
     def __init__(self, maze: MazeConfig | None = None, robot: RobotConfig | None = None) -> None:
         self.maze = maze or MazeConfig()
@@ -96,7 +94,7 @@ class World:
         self._food_xy: tuple[float, float] | None = None
         self._food_eaten = False
         self.data.mocap_pos[self._food_mocap] = FOOD_PARKED
-        self.place(start_pose or self.maze.start)
+        self.place(start_pose or self.maze.start_pose)
         return self.observe()
 
     def place(self, pose: Pose) -> None:
@@ -113,16 +111,14 @@ class World:
         self._enc_prev = self._read_encoders()
         self._gyro_last = 0.0
 
-    def set_food(self, arm: Arm | None) -> None:
-        """Put the food at the end of ``arm`` (or remove it with None)."""
-        if arm not in ("left", "right", None):
-            raise UserError(f"food arm must be 'left', 'right' or None, got {arm!r}")
+    def set_food(self, xy: tuple[float, float] | None) -> None:
+        """Put the food at ``xy`` (or remove it with None)."""
         self._food_eaten = False
-        if arm is None:
+        if xy is None:
             self._food_xy = None
             self.data.mocap_pos[self._food_mocap] = FOOD_PARKED
         else:
-            self._food_xy = self.maze.food_position(arm)
+            self._food_xy = (float(xy[0]), float(xy[1]))
             self.data.mocap_pos[self._food_mocap] = (*self._food_xy, 0.0)
         mujoco.mj_kinematics(self.model, self.data)
 

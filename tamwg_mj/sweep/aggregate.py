@@ -3,8 +3,9 @@ per-trial choice rates behind the learning curves.
 
 Phase roles come from the config, not from names: habituation is the food-free phase before
 the first phase with food; training is the first phase with food, testing the second. The
-"trained arm" is training's food arm (left in the paper), so ``testing_first3_left`` counts
-choices of the trained arm while the food has already moved.
+"trained arm" is training's food arm (left in the paper), so ``testing_first3_trained``
+counts choices of the trained arm while the food has already moved. The map is scored
+against the maze's own ``expected_wg_nodes`` (7 for a T: 3 base + 2 per arm).
 """
 
 from __future__ import annotations
@@ -17,8 +18,7 @@ from typing import Any, Sequence
 from tamwg_mj.config.run import PhaseConfig
 from tamwg_mj.sweep.stats import T_METHOD, WILSON_METHOD, t_interval, wilson_interval
 
-FORMAT_VERSION = 1
-PAPER_HABITUATION_NODES = 7   # 3 base + 2 per arm [paper 4.1, figs 8-11]
+FORMAT_VERSION = 2
 
 
 @dataclass(frozen=True)
@@ -72,9 +72,10 @@ def seed_metrics(result: SeedResult, roles: Roles) -> dict[str, Any]:
     late = [t for t in testing if 21 <= t["phase_trial"] <= 30]
     return {
         "habituation_wg_nodes": hab.get("wg_nodes_end"),
+        "expected_wg_nodes": result.summary.get("maze", {}).get("expected_wg_nodes"),
         "habituation_trials": hab.get("trials"),
         "training_last5_correct": _frac(training[-5:], roles.trained_arm),
-        "testing_first3_left": _frac(testing[:3], roles.trained_arm),
+        "testing_first3_trained": _frac(testing[:3], roles.trained_arm),
         "testing_21_30_correct": _frac(late, roles.testing_arm),
     }
 
@@ -88,16 +89,18 @@ def _mean_stat(values: list[float | None], fraction: bool = True) -> dict[str, A
             "values": values}
 
 
-def _curve(results: Sequence[SeedResult], phase: str | None, food_arm: str | None
-           ) -> dict[str, Any]:
-    """Per trial of a phase: the proportion of seeds choosing the food arm, and left."""
+def _curve(results: Sequence[SeedResult], phase: str | None, food_arm: str | None,
+           trained_arm: str | None) -> dict[str, Any]:
+    """Per trial of a phase: the proportion of seeds choosing the food arm, and the trained
+    arm (training's food arm)."""
     by_trial: dict[int, list[str]] = {}
     for r in results:
         for t in _phase(r, phase):
             by_trial.setdefault(t["phase_trial"], []).append(t["choice"])
     trials = sorted(by_trial)
-    out: dict[str, Any] = {"phase": phase, "food_arm": food_arm, "trial": trials}
-    for key, arm in (("chose_food", food_arm), ("chose_left", "left")):
+    out: dict[str, Any] = {"phase": phase, "food_arm": food_arm, "trained_arm": trained_arm,
+                           "trial": trials}
+    for key, arm in (("chose_food", food_arm), ("chose_trained", trained_arm)):
         stats = [wilson_interval(sum(c == arm for c in by_trial[k]), len(by_trial[k]))
                  for k in trials]
         out[key] = {"mean": [s["mean"] for s in stats],
@@ -114,8 +117,9 @@ def aggregate(results: Sequence[SeedResult], phases: Sequence[PhaseConfig], worl
     roles = phase_roles(phases)
     per_seed = [seed_metrics(r, roles) for r in results]
     col = {k: [m[k] for m in per_seed] for k in (per_seed[0] if per_seed else {})}
-    nodes = [v for v in col.get("habituation_wg_nodes", []) if v is not None]
-    seven = wilson_interval(sum(v == PAPER_HABITUATION_NODES for v in nodes), len(nodes))
+    pairs = [(v, e) for v, e in zip(col.get("habituation_wg_nodes", []),
+                                     col.get("expected_wg_nodes", [])) if v is not None]
+    expected = wilson_interval(sum(v == e for v, e in pairs), len(pairs))
     out: dict[str, Any] = {
         "format_version": FORMAT_VERSION,
         "world": world,
@@ -127,10 +131,11 @@ def aggregate(results: Sequence[SeedResult], phases: Sequence[PhaseConfig], worl
         "habituation_wg_nodes": col.get("habituation_wg_nodes", []),
         "habituation_wg_nodes_stats": _mean_stat(col.get("habituation_wg_nodes", []),
                                                  fraction=False),
+        "expected_wg_nodes": col.get("expected_wg_nodes", []),
         "habituation_trials": col.get("habituation_trials", []),
-        "habituation_7_nodes_rate": {**seven, "method": WILSON_METHOD},
+        "habituation_expected_nodes_rate": {**expected, "method": WILSON_METHOD},
     }
-    for key in ("training_last5_correct", "testing_first3_left", "testing_21_30_correct"):
+    for key in ("training_last5_correct", "testing_first3_trained", "testing_21_30_correct"):
         out[key] = _mean_stat(col.get(key, []))
     out["phase_correct_rate"] = {
         p.name: _mean_stat([r.summary["phases"][p.name]["correct_rate"] for r in results])
@@ -140,16 +145,18 @@ def aggregate(results: Sequence[SeedResult], phases: Sequence[PhaseConfig], worl
         for p in phases if p.food != "none"}
     out["curves"] = {
         "method": WILSON_METHOD,
-        "training": _curve(results, roles.training, roles.trained_arm),
-        "testing": _curve(results, roles.testing, roles.testing_arm),
+        "training": _curve(results, roles.training, roles.trained_arm, roles.trained_arm),
+        "testing": _curve(results, roles.testing, roles.testing_arm, roles.trained_arm),
     }
     out["definitions"] = {
-        "habituation_7_nodes_rate": "fraction of seeds whose world graph has 7 nodes at the "
-                                    "end of habituation (the paper's map)",
+        "habituation_expected_nodes_rate": "fraction of seeds whose world graph has the "
+                                           "maze's expected_wg_nodes at the end of "
+                                           "habituation (the paper's map: 7 for a T)",
         "training_last5_correct": "fraction of the last 5 training trials choosing the food arm",
-        "testing_first3_left": "fraction of the first 3 testing trials choosing the trained "
-                               "(training food) arm",
+        "testing_first3_trained": "fraction of the first 3 testing trials choosing the trained "
+                                  "(training food) arm",
         "testing_21_30_correct": "fraction of testing trials 21-30 choosing the testing food arm",
-        "choice": "the first arm entered; a trial that enters no arm counts as neither",
+        "choice": "the first arm entered (but the start's); a trial that enters no arm "
+                  "counts as neither",
     }
     return out

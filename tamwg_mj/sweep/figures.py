@@ -12,15 +12,16 @@ matplotlib.use("Agg")      # files only; never a display
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.patches import Circle, FancyArrowPatch  # noqa: E402
 
-from tamwg_mj.config.maze import COLOURS, MazeConfig  # noqa: E402
-from tamwg_mj.geometry import maze_segments  # noqa: E402
+from perception.colour import COLOURS  # noqa: E402
+from tamwg_mj.config.maze import MazeConfig  # noqa: E402
 
 CURVES_PNG = "learning_curves.png"
 GRAPH_PNG = "world_graph_habituation.png"
 
 
 def learning_curves(agg: dict[str, Any], path: Path) -> Path:
-    """Per-trial proportion of seeds choosing the food arm (band: Wilson 95%), and left."""
+    """Per-trial proportion of seeds choosing the food arm (band: Wilson 95%), and the
+    trained arm."""
     tr, te = agg["curves"]["training"], agg["curves"]["testing"]
     n_tr = len(tr["trial"])
     fig, ax = plt.subplots(figsize=(9, 4.6), dpi=120)
@@ -33,8 +34,8 @@ def learning_curves(agg: dict[str, Any], path: Path) -> Path:
                         label="95% CI (Wilson)" if offset == 0 else None)
         ax.plot(x, food["mean"], "-o", color=colour, ms=3.5, lw=1.8,
                 label="chose the food arm" if offset == 0 else None)
-        ax.plot(x, curve["chose_left"]["mean"], "--", color="tab:orange", lw=1.2,
-                label="chose left" if offset == 0 else None)
+        ax.plot(x, curve["chose_trained"]["mean"], "--", color="tab:orange", lw=1.2,
+                label=f"chose the trained arm ({tr['food_arm']})" if offset == 0 else None)
     total = n_tr + len(te["trial"])
     if te["trial"]:
         ax.axvline(n_tr + 0.5, color="k", lw=1.2)
@@ -50,23 +51,42 @@ def learning_curves(agg: dict[str, Any], path: Path) -> Path:
     ax.set_xlim(0.5, total + 0.5)
     ax.set_ylim(-0.03, 1.13)
     return _finish(fig, ax, path, "trial within phase", "proportion of seeds",
-                   f"T-maze learning curves ({agg['world']} world, {len(agg['seeds'])} seeds)")
+                   f"Learning curves ({agg['world']} world, {len(agg['seeds'])} seeds)")
 
 
-def _draw_maze(ax: Any, maze: MazeConfig) -> None:
-    for x0, y0, x1, y1 in maze_segments(maze):
+def draw_maze(ax: Any, maze: MazeConfig, *, food_places: Sequence[str] | None = None) -> None:
+    """Walls, posts, the start and the food places (default: every arm end but the start's)
+    of a maze on ``ax``."""
+    layout = maze.layout_maze
+    for x0, y0, x1, y1 in layout.walls:
         ax.plot([x0, x1], [y0, y1], color="0.2", lw=3, solid_capstyle="round", zorder=1)
     for post in maze.posts:
         ax.add_patch(Circle((post.x, post.y), post.radius, color=COLOURS[post.colour],
                             ec="k", zorder=2))
         ax.annotate(post.name.replace("_", " "), (post.x, post.y - post.radius - 0.05),
                     ha="center", va="top", fontsize=8)
+    sx, sy, _ = maze.start_pose
+    start_arm = layout.arm_at(sx, sy)
+    if food_places is None:
+        food_places = [p.name for p in layout.ends if p.arm != start_arm]
     # Big markers under the nodes: a node often sits right on the start or a food place.
-    for arm in ("left", "right"):
-        fx, fy = maze.food_position(arm)
-        ax.plot(fx, fy, marker="*", ms=30, color="tab:green", mec="k", mew=0.6, zorder=2)
-    sx, sy, _ = maze.start
-    ax.plot(sx, sy, marker="^", ms=24, color="0.65", mec="k", zorder=2)
+    for name in food_places:
+        fx, fy = maze.food_xy(name)
+        ax.plot(fx, fy, marker="*", ms=30, color="tab:green", mec="k", mew=0.6, zorder=2,
+                alpha=0.5)
+    ax.plot(sx, sy, marker="^", ms=24, color="0.65", mec="k", zorder=2, alpha=0.6)
+    for p in layout.places:
+        ax.annotate(p.name, (p.x, p.y), xytext=(0, -16), textcoords="offset points",
+                    ha="center", fontsize=6, color="0.35", zorder=3)
+
+
+def maze_limits(ax: Any, maze: MazeConfig, pad: float = 0.35) -> None:
+    x0, x1, y0, y1 = maze.layout_maze.bounds
+    xs = [p.x for p in maze.posts] + [x0, x1]
+    ys = [p.y for p in maze.posts] + [y0, y1]
+    ax.set_aspect("equal")
+    ax.set_xlim(min(xs) - pad, max(xs) + pad)
+    ax.set_ylim(min(ys) - pad, max(ys) + pad)
 
 
 def world_graph(graph: dict[str, Any], maze: MazeConfig, path: Path, *, seed: int,
@@ -74,7 +94,7 @@ def world_graph(graph: dict[str, Any], maze: MazeConfig, path: Path, *, seed: in
     """One seed's graph (nodes at their mean odometric position, arcs as arrows) on the maze;
     ``others``: further seeds' graphs, drawn as faint node positions."""
     fig, ax = plt.subplots(figsize=(8, 6.4), dpi=120)
-    _draw_maze(ax, maze)
+    draw_maze(ax, maze)
     faint = [n["position"] for g in others for n in g["nodes"]]
     if faint:
         # Rings larger than a node, so they show even where every seed agrees.
@@ -95,16 +115,14 @@ def world_graph(graph: dict[str, Any], maze: MazeConfig, path: Path, *, seed: in
         ax.text(x, y, str(nid), ha="center", va="center", fontsize=8, zorder=6)
     ax.plot([], [], "o", mfc="white", mec="k", label=f"node of seed {seed} (id)")
     ax.plot([], [], color="tab:red", marker=">", label="arc (direction moved)")
-    ax.plot([], [], "*", color="tab:green", mec="k", ms=12, label="food places")
+    ax.plot([], [], "*", color="tab:green", mec="k", ms=12, label="arm ends (food places)")
     ax.plot([], [], "^", color="0.65", mec="k", ms=9, label="start")
-    ax.set_aspect("equal")
-    xs = [p.x for p in maze.posts] + [-maze.arm_end_x, maze.arm_end_x]
-    ys = [p.y for p in maze.posts] + [0.0, maze.base_length + maze.corridor_width]
-    ax.set_xlim(min(xs) - 0.35, max(xs) + 0.35)
-    ax.set_ylim(min(ys) - 0.35, max(ys) + 0.35)
+    maze_limits(ax, maze)
+    expected = graph.get("expected_wg_nodes")
+    of = f" (expected {expected})" if expected is not None else ""
     return _finish(fig, ax, path, "x (m, east)", "y (m, north)",
                    f"World graph at the end of habituation: seed {seed}, "
-                   f"{graph['n_nodes']} nodes", legend_size=8)
+                   f"{graph['n_nodes']} nodes{of}", legend_size=8)
 
 
 def _finish(fig: Any, ax: Any, path: Path, xlabel: str, ylabel: str, title: str,

@@ -40,8 +40,9 @@ def graph_snapshot(graph: Any) -> dict[str, Any]:
 class GraphSnapshot:
     """Hooks that save the graph when the phase after ``after_phase`` starts."""
 
-    def __init__(self, after_phase: str | None, path: Path) -> None:
+    def __init__(self, after_phase: str | None, path: Path, expected: int | None = None) -> None:
         self.after_phase = after_phase
+        self.expected = expected
         self.path = path
         self.agent: Any = None
         self.seen_after = False
@@ -58,7 +59,8 @@ class GraphSnapshot:
     def save(self) -> None:
         if self.agent is None:
             return
-        data = {"phase_end": self.after_phase, **graph_snapshot(self.agent.WorldGraphL)}
+        data = {"phase_end": self.after_phase, "expected_wg_nodes": self.expected,
+                **graph_snapshot(self.agent.WorldGraphL)}
         self.path.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
         self.saved = True
 
@@ -67,11 +69,12 @@ def run_seed(config: Path | None, seed: int, world: str | None, out: Path,
              fdl_backend: str | None = None) -> None:
     from tamwg_mj.config.run import load_run_config
     from tamwg_mj.runner.experiment import run_experiment
+    from tamwg_mj.runner.summary import expected_nodes
     from tamwg_mj.sweep.aggregate import phase_roles
 
     cfg = load_run_config(config, {"seed": seed, "world": world, "fdl_backend": fdl_backend})
     roles = phase_roles(cfg.phase)
-    snap = GraphSnapshot(roles.habituation, out / GRAPH_FILE)
+    snap = GraphSnapshot(roles.habituation, out / GRAPH_FILE, expected_nodes(cfg))
     run_experiment(cfg, out, on_step=snap.step, on_phase=snap.phase)
     if not snap.saved:
         snap.save()             # habituation was the last phase

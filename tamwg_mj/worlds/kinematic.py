@@ -12,8 +12,10 @@ import math
 
 import numpy as np
 
-from tamwg_mj.config.maze import ROBOT_RADIUS, MazeConfig, wrap_deg
-from tamwg_mj.geometry import ideal_percept, maze_segments, ray_distances
+from perception.compass import wrap_deg
+from tamwg_mj.config.maze import ROBOT_RADIUS, MazeConfig
+from tamwg_mj.geometry import ideal_percept
+from tamwg_mj.maze.rays import ray_distances
 from tamwg_mj.model.agent import Decision
 from tamwg_mj.worlds.base import ActResult, Sensed
 
@@ -24,18 +26,20 @@ NOMINAL_TURN_RATE = 120.0    # deg/s
 class KinematicWorld:
     """Discrete steps in the exact maze geometry."""
 
-    def __init__(self, maze: MazeConfig, reach_radius: float) -> None:
+    def __init__(self, maze: MazeConfig, reach_radius: float,
+                 body_radius: float = ROBOT_RADIUS) -> None:
         self.maze = maze
         self.reach_radius = reach_radius
-        self.segments = maze_segments(maze)
-        self.pose = tuple(maze.start)
+        self.body_radius = body_radius
+        self.segments = maze.layout_maze.walls
+        self.pose = tuple(maze.start_pose)
         self.food: tuple[float, float] | None = None
         self.sim_time = 0.0
 
-    def start_trial(self, *, food_arm: str | None, start_pose: tuple[float, float, float],
-                    trial: int = 1) -> None:
+    def start_trial(self, *, food_xy: tuple[float, float] | None,
+                    start_pose: tuple[float, float, float], trial: int = 1) -> None:
         self.pose = tuple(float(v) for v in start_pose)
-        self.food = None if food_arm is None else self.maze.food_position(food_arm)
+        self.food = None if food_xy is None else (float(food_xy[0]), float(food_xy[1]))
 
     def sense(self) -> Sensed:
         eaten = False
@@ -43,7 +47,7 @@ class KinematicWorld:
         if self.food is not None and math.hypot(self.food[0] - x, self.food[1] - y) <= \
                 self.reach_radius:
             self.food, eaten = None, True
-        percept = ideal_percept(self.maze, self.pose, self.food, self.segments)
+        percept = ideal_percept(self.maze, self.pose, self.food, self.segments, self.body_radius)
         return Sensed(percept, self.pose, self.pose, eaten, self.sim_time, food_xy=self.food)
 
     def act(self, decision: Decision) -> ActResult:
@@ -52,7 +56,7 @@ class KinematicWorld:
         turn_time = abs(wrap_deg(new_heading - heading)) / NOMINAL_TURN_RATE
         t = math.radians(new_heading)
         free = float(ray_distances(self.segments, x, y, np.array([t]))[0])
-        dist = max(0.0, min(decision.displacement_m, free - ROBOT_RADIUS - 0.02))
+        dist = max(0.0, min(decision.displacement_m, free - self.body_radius - 0.02))
         status = "done" if dist >= decision.displacement_m - 1e-9 else "blocked"
         self.pose = (x + dist * math.cos(t), y + dist * math.sin(t), wrap_deg(new_heading))
         elapsed = turn_time + dist / NOMINAL_SPEED

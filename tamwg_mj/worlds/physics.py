@@ -9,7 +9,11 @@ import time
 import numpy as np
 
 from controllers.executor import MotionExecutor
-from perception.pipeline import perceive
+from perception.compass import axis_offset, snapped_heading
+from perception.landmarks import CylinderSpec
+from perception.pipeline import SceneSpec, perceive
+from tamwg_mj.config.maze import MazeConfig
+from tamwg_mj.config.robot import RobotConfig
 from tamwg_mj.config.run import RunConfig
 from tamwg_mj.model.agent import Decision
 from tamwg_mj.worlds.base import ActResult, Sensed
@@ -26,8 +30,18 @@ class StageTimer:
         self.seconds[stage] = self.seconds.get(stage, 0.0) + seconds
 
 
+def scene_spec(maze: MazeConfig, robot: RobotConfig) -> SceneSpec:
+    """What the robot's detectors measure against: post and food sizes, its own width and
+    the directions of the maze's walls."""
+    cam_h = robot.camera_height_m
+    posts = {p.colour: CylinderSpec(p.radius, p.height, cam_h) for p in maze.posts}
+    return SceneSpec(posts, CylinderSpec(maze.food_radius, maze.food_height, cam_h),
+                     half_width=robot.body_radius,
+                     wall_dirs_deg=maze.layout_maze.wall_directions_deg)
+
+
 class PhysicsWorld:
-    """MuJoCo T-maze with the wheeled robot."""
+    """A MuJoCo maze with the wheeled robot."""
 
     def __init__(self, cfg: RunConfig) -> None:
         from tamwg_mj.sim.world import World   # the only import of the MuJoCo layer
@@ -39,13 +53,14 @@ class PhysicsWorld:
         self.fault_rng = np.random.default_rng(np.random.SeedSequence([cfg.seed, 0, 0xFA]))
         self.slip = OdometrySlip(cfg.faults.wheel_slip)
         self.timer = StageTimer()
+        self.scene = scene_spec(cfg.maze, cfg.robot)
 
-    def start_trial(self, *, food_arm: str | None, start_pose: tuple[float, float, float],
-                    trial: int) -> None:
+    def start_trial(self, *, food_xy: tuple[float, float] | None,
+                    start_pose: tuple[float, float, float], trial: int) -> None:
         # Each trial's sensor noise comes from (seed, trial): a resumed run draws the same.
         seed = int(np.random.SeedSequence([self.cfg.seed, trial]).generate_state(1)[0])
         self.world.reset(seed=seed, start_pose=start_pose)
-        self.world.set_food(food_arm)
+        self.world.set_food(food_xy)
         self.fault_rng = np.random.default_rng(np.random.SeedSequence([self.cfg.seed, trial, 0xFA]))
         self.slip.reset()
 
@@ -60,10 +75,10 @@ class PhysicsWorld:
         images = faulty_images(obs.images, faults, self.fault_rng) if render else None
         ranges = faulty_ranges(obs.ranges, faults, self.fault_rng) if faults.any else obs.ranges
         odom = self.slip(obs.odom_pose, self.fault_rng)
-        offset = odom[2] - 45.0 * round(odom[2] / 45.0)
-        percept = perceive(images, obs.cameras, ranges, obs.range_angles_deg, self.cfg.maze,
+        percept = perceive(images, obs.cameras, ranges, obs.range_angles_deg, self.scene,
                            look_for_food=self.cfg.perception.look_for_food,
-                           axis_offset_deg=offset)
+                           axis_offset_deg=axis_offset(odom[2]),
+                           wall_dirs_deg=self.scene.wall_dirs_in_frame(snapped_heading(odom[2])))
         self.timer.add("perception", time.perf_counter() - t1)
         return Sensed(percept, odom, obs.true_pose, eaten, obs.sim_time_s,
                       images=images or None, food_xy=self.world.food_xy)

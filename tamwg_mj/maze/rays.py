@@ -1,0 +1,61 @@
+"""Exact ray casting against wall segments, and the affordances it implies (pure numpy).
+
+The kinematic world perceives through these (as the NSL rat was handed exact distances and
+angles); the perception benchmark and the maze's own counts use them as ground truth.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def ray_distances(segments: np.ndarray, x: float | np.ndarray, y: float | np.ndarray,
+                  angles_rad: np.ndarray) -> np.ndarray:
+    """Distance from (x, y) along each world angle to the nearest wall (inf when none).
+
+    ``x`` and ``y`` may be arrays of one origin per ray.
+    """
+    angles = np.atleast_1d(np.asarray(angles_rad, dtype=float))
+    ox = np.broadcast_to(np.asarray(x, dtype=float), angles.shape)[:, None]
+    oy = np.broadcast_to(np.asarray(y, dtype=float), angles.shape)[:, None]
+    dx, dy = np.cos(angles)[:, None], np.sin(angles)[:, None]
+    x0, y0, x1, y1 = (segments[:, k][None, :] for k in range(4))
+    ex, ey = x1 - x0, y1 - y0
+    denom = dx * ey - dy * ex
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = ((x0 - ox) * ey - (y0 - oy) * ex) / denom      # along the ray
+        u = ((x0 - ox) * dy - (y0 - oy) * dx) / denom      # along the segment
+    hit = (np.abs(denom) > 1e-12) & (t >= 0) & (u >= -1e-9) & (u <= 1 + 1e-9)
+    return np.where(hit, t, np.inf).min(axis=1)
+
+
+def band_clearances(segments: np.ndarray, x: float, y: float, angles_rad: np.ndarray,
+                    half_width: float) -> np.ndarray:
+    """Free distance along each angle for a band of the robot's width.
+
+    Three parallel rays (centre and both edges) find the walls the band runs into; a wall
+    corner can still poke into the band between the rays, so wall end points lying inside the
+    band ahead count too.
+    """
+    angles = np.asarray(angles_rad, dtype=float)
+    offs = np.array([-half_width, 0.0, half_width])
+    a = np.repeat(angles, 3)
+    o = np.tile(offs, angles.size)
+    d = ray_distances(segments, x - o * np.sin(a), y + o * np.cos(a), a)
+    clear = d.reshape(angles.size, 3).min(axis=1)
+    px = np.concatenate([segments[:, 0], segments[:, 2]]) - x
+    py = np.concatenate([segments[:, 1], segments[:, 3]]) - y
+    ux, uy = np.cos(angles)[:, None], np.sin(angles)[:, None]
+    along = px[None, :] * ux + py[None, :] * uy
+    across = np.abs(py[None, :] * ux - px[None, :] * uy)
+    inside = (along > 0) & (across < half_width)
+    corner = np.where(inside, along, np.inf).min(axis=1)
+    return np.minimum(clear, corner)
+
+
+def open_directions(segments: np.ndarray, x: float, y: float, half_width: float,
+                    depth: float) -> int:
+    """The absolute directions (bit j = 45 j degrees) whose robot-wide band is free for at
+    least ``depth`` metres at (x, y)."""
+    clear = band_clearances(segments, x, y, np.radians(45.0 * np.arange(8)), half_width)
+    return int(sum(1 << j for j in range(8) if clear[j] >= depth))
