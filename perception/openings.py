@@ -27,11 +27,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from perception.ahead import scan_clearances, stretches_along
 from perception.compass import TURNS_DEG
 from perception.walls import AXES, densify
 
-# A direction is open when a robot-wide band along it is free for at least this far (m).
-OPENING_DEPTH = 0.45
+# A direction is open when a robot-wide band along it is free for at least this far: 0.9
+# corridor widths, so that in any corridor only its two ways are open (the sides and the
+# diagonals close within it) while a junction's arms open before its far wall closes ahead.
+DEPTH_PER_WIDTH = 0.9
+OPENING_DEPTH = 0.45        # for the default 0.5 m corridor
+
+
+def opening_depth(corridor_width_m: float) -> float:
+    """The free depth that makes a direction an opening, in a maze of this corridor width."""
+    return DEPTH_PER_WIDTH * corridor_width_m
 # Half the width of that band: the robot's footprint radius unless the caller gives its own.
 ROBOT_RADIUS = 0.11
 
@@ -55,6 +64,7 @@ class OpeningScan:
     forward_clearance_m: float
     axis_offset_deg: float          # robot heading minus the snapped heading
     flags: tuple[str, ...] = ()
+    ahead: tuple = ()               # per opening: perception.ahead stretches
 
 
 def clean_scan(ranges: np.ndarray, angles_deg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -141,7 +151,8 @@ def _forward(angles: np.ndarray, ranges: np.ndarray) -> float:
 
 def detect_openings(ranges: np.ndarray | None, angles_deg: np.ndarray | None,
                     axis_offset: float | None = None, *, half_width: float = ROBOT_RADIUS,
-                    wall_dirs_deg: tuple[float, ...] = AXES) -> OpeningScan:
+                    wall_dirs_deg: tuple[float, ...] = AXES,
+                    depth: float = OPENING_DEPTH) -> OpeningScan:
     """Openings, their clearances and the forward clearance from one range fan.
 
     ``axis_offset`` (deg, heading minus snapped heading) skips estimating it from the scan.
@@ -171,9 +182,13 @@ def detect_openings(ranges: np.ndarray | None, angles_deg: np.ndarray | None,
         if not _sector_valid(angles, valid, direction):
             continue
         c = band_clearance(dense, math.radians(direction), half_width)
-        if c >= OPENING_DEPTH:
+        if c >= depth:
             turns.append(180.0 if turn == -180.0 else float(turn))
             clear.append(c)
     order = np.argsort(turns)
-    return OpeningScan(tuple(turns[i] for i in order), tuple(clear[i] for i in order),
-                       _forward(angles, filt), offset, flags)
+    turns_out = tuple(turns[i] for i in order)
+    clear_out = tuple(clear[i] for i in order)
+    clearances = scan_clearances(dense, offset, half_width)
+    ahead = tuple(stretches_along(clearances, t, c, half_width, depth)
+                  for t, c in zip(turns_out, clear_out))
+    return OpeningScan(turns_out, clear_out, _forward(angles, filt), offset, flags, ahead)

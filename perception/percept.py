@@ -14,6 +14,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from perception.ahead import Stretch
+
 
 @dataclass(frozen=True)
 class LandmarkSighting:
@@ -45,6 +47,9 @@ class Percept:
     opening_clearance_m: tuple[float, ...] = ()
     # Free distance straight ahead (metres); the executor never plans past it.
     forward_clearance_m: float = 0.0
+    # Along each opening (same order as openings_deg): the stretches of constant affordances
+    # out to the wall or the look-ahead (perception.ahead); () when not judged.
+    ahead: tuple[tuple[Stretch, ...], ...] = ()
     flags: tuple[str, ...] = field(default_factory=tuple)
 
     def landmark(self, name: str) -> LandmarkSighting | None:

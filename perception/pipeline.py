@@ -12,7 +12,7 @@ from perception.colour import FOOD_COLOUR
 from perception.detect import detect_objects
 from perception.frames import frame_problem
 from perception.landmarks import CylinderSpec
-from perception.openings import ROBOT_RADIUS, detect_openings
+from perception.openings import OPENING_DEPTH, ROBOT_RADIUS, detect_openings
 from perception.percept import Percept
 from perception.walls import AXES
 
@@ -35,6 +35,7 @@ class SceneSpec:
     food: CylinderSpec | None = None
     half_width: float = ROBOT_RADIUS        # half the band an opening must leave free (m)
     wall_dirs_deg: tuple[float, ...] = AXES
+    opening_depth: float = OPENING_DEPTH    # how far that band must be free (m)
 
     def wall_dirs_in_frame(self, snapped_heading_deg: float) -> tuple[float, ...]:
         """The wall directions in the frame of a robot heading along ``snapped_heading_deg``
@@ -88,11 +89,12 @@ def perceive(images: Images | None, cameras: Sequence[CameraModel], ranges: np.n
     try:
         dirs = scene.wall_dirs_deg if wall_dirs_deg is None else wall_dirs_deg
         scan = detect_openings(ranges, range_angles_deg, axis_offset_deg,
-                               half_width=scene.half_width, wall_dirs_deg=dirs)
+                               half_width=scene.half_width, wall_dirs_deg=dirs,
+                               depth=scene.opening_depth)
     except Exception as exc:  # noqa: BLE001
         return Percept(landmarks=landmarks, food=food,
                        flags=tuple(flags) + (f"ranges_error:{type(exc).__name__}",))
     return Percept(landmarks=tuple(landmarks), food=food, openings_deg=scan.openings_deg,
                    opening_clearance_m=scan.clearance_m,
-                   forward_clearance_m=scan.forward_clearance_m,
+                   forward_clearance_m=scan.forward_clearance_m, ahead=scan.ahead,
                    flags=tuple(flags) + scan.flags)

@@ -11,11 +11,12 @@ import math
 
 import numpy as np
 
-from perception.compass import TURNS_DEG, wrap_deg
-from perception.openings import OPENING_DEPTH
+from perception.ahead import stretches_along
+from perception.compass import TURNS_DEG, snapped_heading, wrap_deg
+from perception.openings import opening_depth
 from perception.percept import FoodSighting, LandmarkSighting, Percept
 from tamwg_mj.config.maze import ROBOT_RADIUS, MazeConfig
-from tamwg_mj.maze.rays import band_clearances, ray_distances
+from tamwg_mj.maze.rays import band_clearances, ray_distances, segment_clearances
 
 # The rat's visual field: 320 degrees, a 40-degree blind spot behind.
 FIELD_OF_VIEW_DEG = 320.0
@@ -33,9 +34,10 @@ def ideal_openings(maze: MazeConfig, x: float, y: float, heading_deg: float,
     segs = maze_segments(maze) if segments is None else segments
     clearances = band_clearances(segs, x, y, np.radians(heading_deg + np.array(TURNS_DEG)),
                                  half_width)
+    depth = opening_depth(maze.corridor_width)
     turns, clear = [], []
     for turn, c in zip(TURNS_DEG, clearances):
-        if c >= OPENING_DEPTH:
+        if c >= depth:
             turns.append(180.0 if turn == -180.0 else turn)
             clear.append(float(c))
     order = np.argsort(turns)
@@ -66,5 +68,9 @@ def ideal_percept(maze: MazeConfig, pose: tuple[float, float, float],
             food = FoodSighting(bearing, dist)
     turns, clear = ideal_openings(maze, x, y, heading, segs, half_width)
     forward = float(ray_distances(segs, x, y, np.array([math.radians(heading)]))[0])
+    clearances = segment_clearances(segs, x, y, snapped_heading(heading), half_width)
+    ahead = tuple(stretches_along(clearances, t, c, half_width,
+                                  opening_depth(maze.corridor_width))
+                  for t, c in zip(turns, clear))
     return Percept(landmarks=tuple(landmarks), food=food, openings_deg=turns,
-                   opening_clearance_m=clear, forward_clearance_m=forward)
+                   opening_clearance_m=clear, forward_clearance_m=forward, ahead=ahead)

@@ -57,7 +57,7 @@ def test_save_load_round_trip_continues_identically(tmp_path):
     b.load(tmp_path / "m")
     assert _trials(a, "left", 3) == _trials(b, "left", 3)
     meta = json.loads((tmp_path / "m" / "model.json").read_text())
-    assert meta["format_version"] == 1
+    assert meta["format_version"] == 2
     with np.load(tmp_path / "m" / "model.npz", allow_pickle=False) as data:
         assert "PlaceCellL.weights" in data.files
 

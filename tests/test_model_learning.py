@@ -30,6 +30,26 @@ def test_affordances_sl_recognises_repeated_state_and_creates_new():
     assert asl.recognise(near)[0] == 0
 
 
+def test_world_graph_tells_apart_far_places_with_the_same_view():
+    """Path integration gates recognition: the same view 2 m away is another place (a plus
+    maze's south and north arms), the same view 0.5 m away is the same place (one corridor)."""
+    wg = WorldGraphL(WGParams(), 400)
+    assert wg.update(A, 2, True, (0, 0)) == 0
+    wg.mark(2, A)
+    assert wg.update(B, 2, True, (0, 1)) == 1
+    wg.mark(2, B)
+    assert wg.update(A, 2, True, (0, 2)) == 2        # same view, far from node 0: new node
+    wg.mark(2, A)
+    assert wg.update(A, 2, False, (0, 2.5)) == 2     # along the same corridor: node 2
+    assert set(wg.nodes[0].places.round(3).tolist()[0]) <= {0.0}
+    far = WorldGraphL(WGParams(recognition_radius=float("inf")), 400)
+    far.update(A, 2, True, (0, 0))
+    far.mark(2, A)
+    far.update(B, 2, True, (0, 1))
+    far.mark(2, B)
+    assert far.update(A, 2, True, (0, 2)) == 0       # without the gate: taken for node 0
+
+
 @pytest.mark.parametrize("r,sign", [(1.0, 1), (-0.05, -1)])
 def test_tam_actor_critic_signs(r, sign):
     asl = AffordancesSL(TAMParams(), 400)
@@ -90,13 +110,33 @@ def test_world_graph_merges_two_active_nodes():
     wg.mark(2, A)
     wg.update(B, 2, True, (0, 1))                    # node 1
     wg.mark(0, B)
-    wg.update(C, 0, True, (1, 1))                    # node 2, reached going east
+    wg.update(C, 0, True, (0.3, 0.4))                # node 2, reached going east, close by
     wg.nodes[2].patterns[2] = A.copy()               # node 2 also holds node 0's view north
     wg.reset_trial()
     node = wg.update(A, 2, True, (0, 0))             # both 0 and 2 active: one place
     assert node == 0 and wg.merges == 1 and 2 not in wg.nodes
     assert wg.nodes[1].arcs[0].target == 0           # arcs into the gone node redirected
     assert set(wg.nodes[0].patterns) == {0, 2}         # the merged node keeps both views
+
+
+def test_world_graph_tells_apart_far_places_with_the_same_view():
+    """Path integration gates recognition: the same view 2 m away is another place (a plus
+    maze's south and north arms), the same view 0.5 m away is the same place (one corridor)."""
+    wg = WorldGraphL(WGParams(), 400)
+    assert wg.update(A, 2, True, (0, 0)) == 0
+    wg.mark(2, A)
+    assert wg.update(B, 2, True, (0, 1)) == 1
+    wg.mark(2, B)
+    assert wg.update(A, 2, True, (0, 2)) == 2        # same view, far from node 0: new node
+    wg.mark(2, A)
+    assert wg.update(A, 2, False, (0, 2.5)) == 2     # along the same corridor: node 2
+    assert set(wg.nodes[0].places.round(3).tolist()[0]) <= {0.0}
+    far = WorldGraphL(WGParams(recognition_radius=float("inf")), 400)
+    far.update(A, 2, True, (0, 0))
+    far.mark(2, A)
+    far.update(B, 2, True, (0, 1))
+    far.mark(2, B)
+    assert far.update(A, 2, True, (0, 2)) == 0       # without the gate: taken for node 0
 
 
 @pytest.mark.parametrize("r,sign", [(1.0, 1), (-0.05, -1)])

@@ -6,6 +6,8 @@ angles); the perception benchmark and the maze's own counts use them as ground t
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
@@ -29,28 +31,48 @@ def ray_distances(segments: np.ndarray, x: float | np.ndarray, y: float | np.nda
     return np.where(hit, t, np.inf).min(axis=1)
 
 
-def band_clearances(segments: np.ndarray, x: float, y: float, angles_rad: np.ndarray,
-                    half_width: float) -> np.ndarray:
+def band_clearances(segments: np.ndarray, x: float | np.ndarray, y: float | np.ndarray,
+                    angles_rad: np.ndarray, half_width: float) -> np.ndarray:
     """Free distance along each angle for a band of the robot's width.
 
-    Three parallel rays (centre and both edges) find the walls the band runs into; a wall
-    corner can still poke into the band between the rays, so wall end points lying inside the
-    band ahead count too.
+    ``x`` and ``y`` may be arrays of one origin per angle. Three parallel rays (centre and
+    both edges) find the walls the band runs into; a wall corner can still poke into the band
+    between the rays, so wall end points lying inside the band ahead count too.
     """
-    angles = np.asarray(angles_rad, dtype=float)
+    angles = np.atleast_1d(np.asarray(angles_rad, dtype=float))
+    ox = np.broadcast_to(np.asarray(x, dtype=float), angles.shape)
+    oy = np.broadcast_to(np.asarray(y, dtype=float), angles.shape)
     offs = np.array([-half_width, 0.0, half_width])
     a = np.repeat(angles, 3)
     o = np.tile(offs, angles.size)
-    d = ray_distances(segments, x - o * np.sin(a), y + o * np.cos(a), a)
+    d = ray_distances(segments, np.repeat(ox, 3) - o * np.sin(a), np.repeat(oy, 3) + o * np.cos(a), a)
     clear = d.reshape(angles.size, 3).min(axis=1)
-    px = np.concatenate([segments[:, 0], segments[:, 2]]) - x
-    py = np.concatenate([segments[:, 1], segments[:, 3]]) - y
+    px = np.concatenate([segments[:, 0], segments[:, 2]])[None, :] - ox[:, None]
+    py = np.concatenate([segments[:, 1], segments[:, 3]])[None, :] - oy[:, None]
     ux, uy = np.cos(angles)[:, None], np.sin(angles)[:, None]
-    along = px[None, :] * ux + py[None, :] * uy
-    across = np.abs(py[None, :] * ux - px[None, :] * uy)
+    along = px * ux + py * uy
+    across = np.abs(py * ux - px * uy)
     inside = (along > 0) & (across < half_width)
     corner = np.where(inside, along, np.inf).min(axis=1)
     return np.minimum(clear, corner)
+
+
+def segment_clearances(segments: np.ndarray, x: float, y: float, snapped_deg: float,
+                       half_width: float):
+    """A clearance function for ``perception.ahead``: positions in the snapped frame of a rat
+    at (x, y) facing ``snapped_deg`` -> band clearances along the eight snapped directions."""
+    c, s = math.cos(math.radians(snapped_deg)), math.sin(math.radians(snapped_deg))
+    angles = np.radians(snapped_deg + 45.0 * np.arange(8))
+
+    def clear(positions: np.ndarray) -> np.ndarray:
+        k = len(positions)
+        wx = x + positions[:, 0] * c - positions[:, 1] * s
+        wy = y + positions[:, 0] * s + positions[:, 1] * c
+        out = band_clearances(segments, np.repeat(wx, 8), np.repeat(wy, 8), np.tile(angles, k),
+                              half_width)
+        return out.reshape(k, 8)
+
+    return clear
 
 
 def open_directions(segments: np.ndarray, x: float, y: float, half_width: float,

@@ -150,7 +150,7 @@ class TamWgAgent:
                                     self.AffordancesSL.weights(), ex, rat.food_bearing, level)
         if rat.turns:
             action = self.ActionSelectionS(fields, list(rat.turns), rat.clearances,
-                                           rat.heading_index)
+                                           rat.heading_index, rat.ahead)
             turn, direction, disp = action.turn_deg, action.direction, action.displacement_m
         else:
             # Nothing afforded (e.g. every range reading lost): look round, do not move.

@@ -14,6 +14,7 @@ import numpy as np
 
 from tamwg_mj.model.params import N_CELLS, N_DIRECTIONS, ActionParams, TAMParams, WGParams
 from perception.compass import absolute_direction
+from tamwg_mj.model.displacement import settle
 from tamwg_mj.model.schemas import TURN_CENTRES, bump, turn_bumps, turn_to_cell
 
 
@@ -89,7 +90,7 @@ class ActionSelectionS:
         self.p = params
 
     def __call__(self, fields: MotivationFields, turns: list[int], clearances: dict[int, float],
-                 heading_index: int) -> Action:
+                 heading_index: int, ahead: dict[int, tuple] | None = None) -> Action:
         masked = np.where(fields.allowed, fields.total, -np.inf)
         winner = int(np.argmax(masked))           # first max wins ties
         options = action_affordances(turns)
@@ -97,6 +98,8 @@ class ActionSelectionS:
         direction = absolute_direction(heading_index, turn)
         room = clearances.get(turn, 0.0) - self.p.stop_distance
         step = min(self.p.step_length, room)
+        if ahead and ahead.get(turn):
+            step = min(settle(step, ahead[turn], turn), room)
         return Action(winner, turn, direction, step if step >= self.p.min_step else 0.0)
 
 

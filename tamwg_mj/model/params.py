@@ -128,9 +128,12 @@ class WGParams:
     path_depth: int = 4           # nodes looked ahead [D]
     re_sigma: float = 4.0         # cells of the RE_WG Gaussians [V 5]
     weight_limit: float = 1.5     # node actor weights stay in [-limit, limit] [D]
+    recognition_radius: float = 0.75  # m: a place is recognised only within this of where it was (odometry) [D]
 
     def __post_init__(self) -> None:
         require(0 < self.similarity <= 1, "similarity", "must be in (0, 1]")
+        require(self.recognition_radius > 0, "recognition_radius",
+                f"must be > 0 m (inf: no gate), got {self.recognition_radius}")
         require(self.similarity <= self.merge_similarity <= 1, "merge_similarity",
                 "must be in [similarity, 1]")
         require(self.path_depth >= 1, "path_depth", "must be >= 1")

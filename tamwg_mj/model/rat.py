@@ -9,9 +9,10 @@ the movement since the last step (for DynamicRL), the landmarks by name, and the
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from perception.compass import heading_index as snapped_index, snap_turn
+from perception.ahead import Stretch
 from perception.percept import Percept
 
 
@@ -27,6 +28,7 @@ class RatState:
     landmarks: dict[str, tuple[float, float]]       # name -> (bearing deg, distance m)
     food_bearing: float | None
     food_distance: float | None
+    ahead: dict[int, tuple[Stretch, ...]] = field(default_factory=dict)  # turn -> stretches
 
 
 class Rat:
@@ -46,15 +48,20 @@ class Rat:
         # The model thinks in eight directions, so openings are snapped to 45 degrees; landmark
         # and food bearings stay relative to the actual heading (the schemas code them finely).
         turns: dict[int, float] = {}
-        for turn, clear in zip(percept.openings_deg, _pad(percept.opening_clearance_m,
-                                                          len(percept.openings_deg))):
+        ahead: dict[int, tuple[Stretch, ...]] = {}
+        n = len(percept.openings_deg)
+        stretches = tuple(percept.ahead[:n]) + ((),) * max(0, n - len(percept.ahead))
+        for turn, clear, st in zip(percept.openings_deg,
+                                   _pad(percept.opening_clearance_m, n), stretches):
             t = snap_turn(turn)
+            if clear >= turns.get(t, 0.0):
+                ahead[t] = st
             turns[t] = max(turns.get(t, 0.0), clear)
         landmarks = {s.name: (s.bearing_deg, s.distance_m) for s in percept.landmarks}
         food = percept.food
         return RatState(x, y, theta, heading_index, moved, tuple(sorted(turns)), turns, landmarks,
                         None if food is None else food.bearing_deg,
-                        None if food is None else food.distance_m)
+                        None if food is None else food.distance_m, ahead)
 
 
 def _pad(values: tuple[float, ...], n: int) -> tuple[float, ...]:

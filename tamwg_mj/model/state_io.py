@@ -21,7 +21,7 @@ from tamwg_mj.errors import UserError
 from tamwg_mj.model.params import N_DIRECTIONS
 from tamwg_mj.model.world_graph import Arc, Node
 
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 
 
 def _plain(params: Any) -> Any:
@@ -64,6 +64,9 @@ def _graph_arrays(agent: Any) -> dict[str, np.ndarray]:
         "wg.traces": np.array([wg.nodes[i].traces for i in ids]).reshape(len(ids), N_DIRECTIONS),
         "wg.position_sum": np.array([wg.nodes[i].position_sum for i in ids]).reshape(len(ids), 2),
         "wg.visits": np.array([wg.nodes[i].visits for i in ids], dtype=np.int64),
+        "wg.places": np.concatenate([wg.nodes[i].places for i in ids]).reshape(-1, 2)
+        if ids else np.zeros((0, 2)),
+        "wg.places_count": np.array([len(wg.nodes[i].places) for i in ids], dtype=np.int64),
         "wg.arcs": np.array(arcs, dtype=float).reshape(len(arcs), 5),
         "wg.critic": wg.critic, "wg.actor": wg.actor,
         "wg.prev_x": wg._prev_x if wg._prev_x is not None else np.zeros(0),
@@ -145,6 +148,7 @@ def restore_agent(agent: Any, arrays: dict[str, np.ndarray], meta: dict[str, Any
     asl.current, asl.previous = meta["asl"]["current"], meta["asl"]["previous"]
     wg = agent.WorldGraphL
     wg.nodes = {}
+    ends = np.cumsum(arrays["wg.places_count"]).tolist()
     for k, nid in enumerate(arrays["wg.ids"].tolist()):
         node = Node(int(nid))
         for d in range(N_DIRECTIONS):
@@ -154,6 +158,7 @@ def restore_agent(agent: Any, arrays: dict[str, np.ndarray], meta: dict[str, Any
         node.traces = np.array(arrays["wg.traces"][k], dtype=float)
         node.position_sum = np.array(arrays["wg.position_sum"][k], dtype=float)
         node.visits = int(arrays["wg.visits"][k])
+        node.places = np.array(arrays["wg.places"][(ends[k - 1] if k else 0):ends[k]], dtype=float)
         wg.nodes[node.id] = node
     for src, d, target, steps, expectation in arrays["wg.arcs"].tolist():
         wg.nodes[int(src)].arcs[int(d)] = Arc(int(target), int(steps), float(expectation))

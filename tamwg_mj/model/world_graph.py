@@ -8,6 +8,9 @@ stored patterns of the same direction (min-overlap similarity):
   place and are merged into the oldest; otherwise the most similar node wins;
 - similar to none: if the affordance state changed, a new node is created; if it did not, the
   rat is still at the current node, which stores the pattern for this direction.
+Only nodes the rat has been at near where it is now (``recognition_radius``, by path
+integration: its odometry) are candidates: two corridors with the same affordances facing the
+same way (a plus maze's south and north arms) are two places, not one.
 Moving from node a to node b creates the arc a -> b with the direction moved and the number of
 steps taken. Learning: a general actor-critic over the place cells, and a particular actor per
 node whose eligibility marks the direction the rat left the node in. The expectation of an arc
@@ -23,6 +26,8 @@ import numpy as np
 
 from tamwg_mj.model.fdl import similarity
 from tamwg_mj.model.params import N_DIRECTIONS, WGParams
+
+PLACE_SPACING_M = 0.05    # positions a node remembers are at least this far apart
 
 
 @dataclass
@@ -41,6 +46,18 @@ class Node:
     arcs: dict[int, Arc] = field(default_factory=dict)                # direction -> arc
     position_sum: np.ndarray = field(default_factory=lambda: np.zeros(2))
     visits: int = 0
+    # Odometric positions at which the node was active (a few cm apart at least).
+    places: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+
+    def near(self, xy: np.ndarray, radius: float) -> bool:
+        """Was the node active within ``radius`` of ``xy``?"""
+        if not len(self.places):
+            return False
+        return bool(np.min(np.hypot(*(self.places - xy).T)) <= radius)
+
+    def remember(self, xy: np.ndarray) -> None:
+        if not len(self.places) or np.min(np.hypot(*(self.places - xy).T)) > PLACE_SPACING_M:
+            self.places = np.vstack([self.places, xy[None, :]])
 
     @property
     def position(self) -> tuple[float, float]:
@@ -92,6 +109,8 @@ class WorldGraphL:
         np.maximum(a.traces, b.traces, out=a.traces)
         a.position_sum += b.position_sum
         a.visits += b.visits
+        for xy in b.places:
+            a.remember(xy)
         for d, arc in b.arcs.items():
             if d in a.arcs:
                 a.arcs[d].expectation = max(a.arcs[d].expectation, arc.expectation)
@@ -111,9 +130,10 @@ class WorldGraphL:
         """Recognise, create or merge the node for place pattern ``pcl`` seen facing
         ``direction``; ``changed``: the affordance state changed since the last step."""
         sims = []
+        here = np.asarray(position, dtype=float)
         for node in self.nodes.values():
             pat = node.patterns.get(direction)
-            if pat is not None:
+            if pat is not None and node.near(here, self.p.recognition_radius):
                 sims.append((similarity(pcl, pat), node.id))
         self.last_similarities = sorted(sims, reverse=True)
         active = [(s, nid) for s, nid in sims if s >= self.p.similarity]
@@ -131,8 +151,9 @@ class WorldGraphL:
         else:
             node = self.nodes[self.current]
         node.patterns[direction] = pcl.copy()
-        node.position_sum += np.asarray(position, dtype=float)
+        node.position_sum += here
         node.visits += 1
+        node.remember(here)
         if self.current is not None and node.id != self.current and self._prev_dir is not None:
             src = self.nodes[self.current]
             arc = src.arcs.get(self._prev_dir)

@@ -6,7 +6,7 @@ from functools import lru_cache
 from importlib import metadata
 from typing import Any
 
-from perception.openings import OPENING_DEPTH
+from perception.openings import opening_depth
 from tamwg_mj.config.run import RunConfig
 from tamwg_mj.maze.checks import expected_wg_nodes
 from tamwg_mj.runner.trial import TrialRecord, is_correct
@@ -43,7 +43,7 @@ def expected_nodes(cfg: RunConfig) -> int:
 
 @lru_cache(maxsize=16)
 def _expected(maze: Any, half_width: float) -> int:
-    return expected_wg_nodes(maze, half_width, OPENING_DEPTH)
+    return expected_wg_nodes(maze, half_width, opening_depth(maze.corridor_width))
 
 
 def phase_summary(records: list[TrialRecord], wg_nodes_end: int | None,

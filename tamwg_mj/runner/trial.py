@@ -11,7 +11,7 @@ import time
 from dataclasses import dataclass, field
 from typing import Callable
 
-from perception.openings import OPENING_DEPTH
+from perception.openings import opening_depth
 from perception.percept import Percept
 from tamwg_mj.config.maze import MazeConfig
 from tamwg_mj.config.run import PhaseConfig, TrialConfig
@@ -44,9 +44,10 @@ class TrialRecord:
     arms: list[str] = field(default_factory=list)   # every arm entered, in order
 
 
-def perceives_dead_end(percept: Percept) -> bool:
-    """Nothing is open but the way back, and the wall ahead is near: a dead end."""
-    return set(percept.openings_deg) <= {180.0} and percept.forward_clearance_m < OPENING_DEPTH
+def perceives_dead_end(percept: Percept, depth: float) -> bool:
+    """Nothing is open but the way back, and the wall ahead is nearer than an opening's
+    ``depth``: a dead end."""
+    return set(percept.openings_deg) <= {180.0} and percept.forward_clearance_m < depth
 
 
 # A hook the recorder uses: called after every model step with (sensed, decision, agent).
@@ -65,6 +66,7 @@ def run_trial(world: TrialWorld, agent: TamWgAgent, maze: MazeConfig, phase: Pha
                       trial=trial)
     agent.reset_trial((pose[0], pose[1]))
     start_arm = layout.arm_at(pose[0], pose[1])
+    depth = opening_depth(layout.corridor_width)
     arms: list[str] = []
     outcome, rewarded, end_place = "timeout", False, "none"
     decisions, path, blocked = 0, 0.0, 0
@@ -86,7 +88,8 @@ def run_trial(world: TrialWorld, agent: TamWgAgent, maze: MazeConfig, phase: Pha
             outcome, rewarded = "food", True
             break
         moved = decisions > 1
-        if moved and trial_cfg.end_at == "dead_end" and perceives_dead_end(sensed.percept):
+        if moved and trial_cfg.end_at == "dead_end" and perceives_dead_end(sensed.percept,
+                                                                          depth):
             outcome = "arm_end"
             near = layout.nearest_end(x, y, within=layout.corridor_width)
             end_place = near.name if near is not None else "none"

@@ -11,6 +11,7 @@ import numpy as np
 from controllers.executor import MotionExecutor
 from perception.compass import axis_offset, snapped_heading
 from perception.landmarks import CylinderSpec
+from perception.openings import opening_depth
 from perception.pipeline import SceneSpec, perceive
 from tamwg_mj.config.maze import MazeConfig
 from tamwg_mj.config.robot import RobotConfig
@@ -37,7 +38,8 @@ def scene_spec(maze: MazeConfig, robot: RobotConfig) -> SceneSpec:
     posts = {p.colour: CylinderSpec(p.radius, p.height, cam_h) for p in maze.posts}
     return SceneSpec(posts, CylinderSpec(maze.food_radius, maze.food_height, cam_h),
                      half_width=robot.body_radius,
-                     wall_dirs_deg=maze.layout_maze.wall_directions_deg)
+                     wall_dirs_deg=maze.layout_maze.wall_directions_deg,
+                     opening_depth=opening_depth(maze.corridor_width))
 
 
 class PhysicsWorld:

@@ -1,0 +1,110 @@
+"""What lies ahead along an opening: the stretches of constant affordances the rat would pass.
+
+From where it stands the rat can judge, along each open direction, where its surroundings
+change: a corridor runs on, then a junction opens to the sides, then a dead end closes in.
+A **stretch** is a run of positions along the direction whose set of open directions (the
+eight snapped directions, a bit mask: bit k = the turn of k x 45 degrees, counter-clockwise)
+stays the same. The model uses them to stop at decision places instead of stepping past them
+(``tamwg_mj.model.motivation``, "Displacement").
+
+The clearances come from a function of positions, so the same rule runs on the exact walls
+(kinematic world) and on the range scan (physics robot): ``scan_clearances`` here.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from perception.compass import N_DIRECTIONS
+
+LOOKAHEAD_M = 2.0      # how far along a direction the stretches are judged
+SAMPLE_M = 0.02        # spacing of the judged positions
+MARGIN_M = 0.02        # judged positions keep this much more than the body from the wall
+
+# positions (K, 2) in the robot's snapped frame -> band clearances (K, 8) along the eight
+# snapped directions (column k: k x 45 degrees counter-clockwise from the snapped heading).
+Clearances = Callable[[np.ndarray], np.ndarray]
+
+
+@dataclass(frozen=True)
+class Stretch:
+    """A run of positions along a direction with one set of open directions."""
+
+    start_m: float
+    end_m: float
+    open_mask: int         # bit k: the direction k x 45 degrees (snapped frame) is open
+    bounded: bool          # its end was seen (a change, or the wall ahead); False: cut off
+
+    @property
+    def length_m(self) -> float:
+        return self.end_m - self.start_m
+
+    @property
+    def middle_m(self) -> float:
+        return (self.start_m + self.end_m) / 2
+
+
+def masks(clear: np.ndarray, depth: float) -> np.ndarray:
+    """Bit masks (K,) of the directions whose clearance reaches ``depth``."""
+    bits = (clear >= depth).astype(np.int64) << np.arange(N_DIRECTIONS)
+    return bits.sum(axis=1)
+
+
+def stretches_along(clearances: Clearances, turn_deg: float, free_m: float, body_m: float,
+                    depth: float, lookahead_m: float = LOOKAHEAD_M) -> tuple[Stretch, ...]:
+    """The stretches along the snapped direction ``turn_deg`` (relative to the snapped
+    heading), from the rat's place out to the wall ahead (``free_m``, minus the body) or
+    ``lookahead_m``."""
+    wall_limited = free_m - body_m - MARGIN_M < lookahead_m
+    reach = max(0.0, min(lookahead_m, free_m - body_m - MARGIN_M))
+    s = np.arange(0.0, reach + 1e-9, SAMPLE_M)
+    if s.size == 0:
+        return ()
+    u = np.array([math.cos(math.radians(turn_deg)), math.sin(math.radians(turn_deg))])
+    m = masks(clearances(s[:, None] * u[None, :]), depth)
+    out = []
+    begin = 0
+    for i in range(1, len(s) + 1):
+        if i == len(s) or m[i] != m[begin]:
+            end = float(s[i - 1]) if i == len(s) else float((s[i - 1] + s[i]) / 2)
+            last = i == len(s)
+            out.append(Stretch(float(s[begin]) if begin == 0 else float((s[begin - 1] + s[begin]) / 2),
+                               end, int(m[begin]), bounded=(not last) or wall_limited))
+            begin = i
+    return tuple(out)
+
+
+def scan_clearances(points: np.ndarray, offset_deg: float, half_width: float) -> Clearances:
+    """Clearances judged from scan points (robot frame, N x 2) at hypothetical positions
+    (given in the snapped frame): the band along each snapped direction, as ``band_clearance``
+    does at the robot's own place."""
+    c, s_ = math.cos(math.radians(offset_deg)), math.sin(math.radians(offset_deg))
+    # Points into the snapped frame (the robot frame is the snapped one turned by -offset).
+    pts = np.column_stack([points[:, 0] * c - points[:, 1] * s_,
+                           points[:, 0] * s_ + points[:, 1] * c])
+    dirs = np.radians(45.0 * np.arange(N_DIRECTIONS))
+    ux, uy = np.cos(dirs), np.sin(dirs)
+
+    def clear(positions: np.ndarray) -> np.ndarray:
+        if len(positions) == 0:
+            return np.zeros((0, N_DIRECTIONS))
+        lo, hi = positions.min(axis=0) - 1.0, positions.max(axis=0) + 1.0
+        near = pts[(pts[:, 0] > lo[0]) & (pts[:, 0] < hi[0]) & (pts[:, 1] > lo[1])
+                   & (pts[:, 1] < hi[1])]
+        if len(near) == 0:
+            return np.full((len(positions), N_DIRECTIONS), np.inf)
+        rx = near[None, :, 0] - positions[:, None, 0]          # K x N
+        ry = near[None, :, 1] - positions[:, None, 1]
+        out = np.empty((len(positions), N_DIRECTIONS))
+        for k in range(N_DIRECTIONS):
+            fwd = rx * ux[k] + ry * uy[k]
+            lat = np.abs(ry * ux[k] - rx * uy[k])
+            blocked = (fwd > 0) & (lat < half_width)
+            out[:, k] = np.where(blocked, fwd, np.inf).min(axis=1)
+        return out
+
+    return clear

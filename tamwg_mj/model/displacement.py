@@ -1,0 +1,86 @@
+"""How far the rat moves: a step, ended at a decision place rather than past or short of it.
+
+The paper's rat moves a fixed distance per decision; in NSL the maze was drawn to fit the
+step. On a maze of any size a fixed step lands anywhere: past a junction (a plus maze's centre
+is stepped over), or on the thin stretch just before one where the wall ahead is already near
+and the side openings do not yet show (a false dead end). Along the chosen opening the rat
+perceives the stretches of constant affordances ahead (``perception.ahead``); the step is
+kept when it ends in a proper place (a corridor, amid the decision place), and otherwise moved
+to the middle of the decision place ahead (docs/model.md, "Displacement").
+
+Terms, all along the chosen direction, sets of open directions as bit masks:
+- the *current* stretch is the one the rat stands in;
+- a *decision place* is where a way off to the side opens (a direction at right angles to
+  the move) that the current stretch does not offer: the run of stretches, each at least
+  ``MIN_DECISION_M`` long and seen to its end, over which that side stays open (a junction
+  ahead, a bend, a radial maze's platform). Diagonals that open briefly at a junction's edge
+  do not make one;
+- a stretch is *settled* (a corridor, a dead end: where a move may end) when it is at least
+  ``MIN_PLACE_M`` long and open only along the move (ahead, back); the thin band at a
+  junction's edge, the diagonals that open on a wide junction's approach and the mouth of an
+  arm on a platform are not.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from perception.ahead import Stretch
+
+MIN_DECISION_M = 0.05
+MIN_PLACE_M = 0.2
+
+
+def _is_subset(mask: int, of: int) -> bool:
+    return mask & ~of == 0
+
+
+def decision_place(stretches: Sequence[Stretch], turn_deg: float) -> tuple[float, float] | None:
+    """(start, end) of the first decision place along a move in direction ``turn_deg`` (of
+    the snapped frame the masks are in), or None."""
+    if not stretches:
+        return None
+    k = round(turn_deg / 45.0)
+    sides = (1 << ((k + 2) % 8)) | (1 << ((k - 2) % 8))
+    new = sides & ~stretches[0].open_mask
+    if not new:
+        return None
+    run: list[Stretch] = []
+    for s in stretches[1:]:
+        if s.open_mask & new and s.bounded:
+            run.append(s)
+        elif run:
+            break
+    run = [s for s in run if s.length_m >= MIN_DECISION_M] if run else run
+    if not run:
+        return None
+    return (run[0].start_m, run[-1].end_m)
+
+
+def settle(step_m: float, stretches: Sequence[Stretch], turn_deg: float) -> float:
+    """Where a move of ``step_m`` in direction ``turn_deg`` along the stretches should end."""
+    if not stretches or step_m <= stretches[0].end_m:
+        return step_m                              # still in the current stretch
+    landing = next((s for s in stretches if s.start_m <= step_m <= s.end_m), stretches[-1])
+    k = round(turn_deg / 45.0)
+    along = (1 << (k % 8)) | (1 << ((k + 4) % 8))
+
+    def settled(s: Stretch) -> bool:
+        """Long enough, and open only along the move: a corridor or a dead end, where a
+        move may end."""
+        return s.length_m >= MIN_PLACE_M and _is_subset(s.open_mask, along)
+
+    place = decision_place(stretches, turn_deg)
+    if place is not None:
+        start, end = place
+        if abs(step_m - (start + end) / 2) <= (end - start) / 4:
+            return step_m                          # the step ends amid the decision place
+        if landing.end_m <= start + 1e-9 and settled(landing):
+            return step_m                          # a corridor before it
+        return (start + end) / 2                   # past it, or on its approach
+    if settled(landing) or landing is stretches[-1]:
+        return step_m
+    nxt = next((s for s in stretches[1:] if settled(s) and s.start_m > step_m), None)
+    if nxt is None:
+        return step_m
+    return min(nxt.start_m + MIN_PLACE_M / 2, nxt.middle_m)
