@@ -8,7 +8,9 @@ stays the same. The model uses them to stop at decision places instead of steppi
 (``tamwg_mj.model.motivation``, "Displacement").
 
 The clearances come from a function of positions, so the same rule runs on the exact walls
-(kinematic world) and on the range scan (physics robot): ``scan_clearances`` here.
+(kinematic world) and on the range scan (physics robot): ``scan_clearances`` here. A direction
+counts as open at a position ahead only where the rat has seen the band free: what lies in
+the shadow of a wall is unknown, and unknown is not open (``Visible``).
 """
 
 from __future__ import annotations
@@ -28,6 +30,29 @@ MARGIN_M = 0.02        # judged positions keep this much more than the body from
 # positions (K, 2) in the robot's snapped frame -> band clearances (K, 8) along the eight
 # snapped directions (column k: k x 45 degrees counter-clockwise from the snapped heading).
 Clearances = Callable[[np.ndarray], np.ndarray]
+VIEW_MARGIN_M = 0.02   # a point counts as seen when the ray towards it ran this much beyond it
+
+
+class Visible:
+    """Which points the rat has seen from where it stands: a point (robot frame) is seen
+    when the rays either side of its bearing both ran past it (a fan of ``angles_deg``,
+    sorted, with their ``ranges``; NaN = no reading)."""
+
+    def __init__(self, angles_deg: np.ndarray, ranges: np.ndarray) -> None:
+        a = np.asarray(angles_deg, dtype=float)
+        r = np.where(np.isfinite(ranges), ranges, 0.0)
+        order = np.argsort(a)
+        self.a = np.radians(a[order])
+        self.r = r[order]
+
+    def __call__(self, pts: np.ndarray) -> np.ndarray:
+        ang = np.arctan2(pts[..., 1], pts[..., 0])
+        dist = np.hypot(pts[..., 0], pts[..., 1])
+        n = len(self.a)
+        hi = np.searchsorted(self.a, ang) % n
+        lo = (hi - 1) % n
+        reach = np.minimum(self.r[lo], self.r[hi])
+        return dist + VIEW_MARGIN_M < reach
 
 
 @dataclass(frozen=True)
@@ -54,18 +79,46 @@ def masks(clear: np.ndarray, depth: float) -> np.ndarray:
     return bits.sum(axis=1)
 
 
+def seen_clearances(positions: np.ndarray, visible: Visible, offset_deg: float,
+                    half_width: float, depth: float) -> np.ndarray:
+    """(K, 8): how far along each snapped direction from each position the rat has seen the
+    way (up to ``depth``; beyond it, inf). The centre line of the band is what must have been
+    seen: the near side of a side corridor hides behind the corner until the rat is in the
+    junction, while its middle and far wall show from a step before."""
+    c, s = math.cos(math.radians(-offset_deg)), math.sin(math.radians(-offset_deg))
+    dirs = np.radians(45.0 * np.arange(N_DIRECTIONS))
+    u = np.stack([np.cos(dirs), np.sin(dirs)], axis=1)                 # 8 x 2
+    n = np.stack([-u[:, 1], u[:, 0]], axis=1)
+    t = np.linspace(depth / 6, depth, 6)
+    lat = np.array([0.0])
+    # K x 8 x T x 3 sample points of every band, in the snapped frame, then the robot frame.
+    q = (positions[:, None, None, None, :] + t[None, None, :, None, None] * u[None, :, None, None, :]
+         + lat[None, None, None, :, None] * n[None, :, None, None, :])
+    qr = np.stack([q[..., 0] * c - q[..., 1] * s, q[..., 0] * s + q[..., 1] * c], axis=-1)
+    seen = visible(qr).all(axis=3)                                      # K x 8 x T
+    first_unseen = np.where(~seen, t[None, None, :], np.inf).min(axis=2)
+    return np.where(np.isfinite(first_unseen), first_unseen - depth / 6, np.inf)
+
+
 def stretches_along(clearances: Clearances, turn_deg: float, free_m: float, body_m: float,
-                    depth: float, lookahead_m: float = LOOKAHEAD_M) -> tuple[Stretch, ...]:
+                    depth: float, lookahead_m: float = LOOKAHEAD_M,
+                    visible: Visible | None = None, offset_deg: float = 0.0
+                    ) -> tuple[Stretch, ...]:
     """The stretches along the snapped direction ``turn_deg`` (relative to the snapped
     heading), from the rat's place out to the wall ahead (``free_m``, minus the body) or
-    ``lookahead_m``."""
+    ``lookahead_m``; with ``visible``, a direction is open only as far as it was seen."""
     wall_limited = free_m - body_m - MARGIN_M < lookahead_m
     reach = max(0.0, min(lookahead_m, free_m - body_m - MARGIN_M))
     s = np.arange(0.0, reach + 1e-9, SAMPLE_M)
     if s.size == 0:
         return ()
     u = np.array([math.cos(math.radians(turn_deg)), math.sin(math.radians(turn_deg))])
-    m = masks(clearances(s[:, None] * u[None, :]), depth)
+    positions = s[:, None] * u[None, :]
+    clear = clearances(positions)
+    if visible is not None:
+        clear = np.minimum(clear, seen_clearances(positions, visible, offset_deg,
+                                                  body_m, depth))
+    m = masks(clear, depth)
     out = []
     begin = 0
     for i in range(1, len(s) + 1):

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from perception.ahead import scan_clearances, stretches_along
+from perception.ahead import Visible, scan_clearances, stretches_along
 from perception.compass import TURNS_DEG
 from perception.walls import AXES, densify
 
@@ -188,7 +188,16 @@ def detect_openings(ranges: np.ndarray | None, angles_deg: np.ndarray | None,
     order = np.argsort(turns)
     turns_out = tuple(turns[i] for i in order)
     clear_out = tuple(clear[i] for i in order)
-    clearances = scan_clearances(dense, offset, half_width)
-    ahead = tuple(stretches_along(clearances, t, c, half_width, depth)
-                  for t, c in zip(turns_out, clear_out))
+    # Ahead, walls are not run on into unseen sectors (perception.walls.densify).
+    seen = densify(angles, filt, offset, wall_dirs_deg, extend=False)
+    clearances = scan_clearances(seen, offset, half_width)
+    # What was seen: every usable reading, the short ones the spike filter drops included
+    # (a ray that stopped short saw no further, whatever stopped it).
+    raw = r[np.argsort((a_in + 180.0) % 360.0 - 180.0)]
+    visible = Visible(angles, np.where(np.isfinite(raw) & (raw > MIN_RANGE_M)
+                                       & (raw < MAX_RANGE_M), raw, np.nan))
+    ahead = tuple(stretches_along(clearances, t, band_clearance(seen, math.radians(t - offset),
+                                                                half_width), half_width, depth,
+                                  visible=visible, offset_deg=offset)
+                  for t in turns_out)
     return OpeningScan(turns_out, clear_out, _forward(angles, filt), offset, flags, ahead)

@@ -105,12 +105,14 @@ def _extend(p: np.ndarray, kind: float | None, ray: float, reach: float) -> np.n
 
 
 def densify(angles_deg: np.ndarray, ranges: np.ndarray, offset_deg: float,
-            wall_dirs_deg: tuple[float, ...] = AXES) -> np.ndarray:
+            wall_dirs_deg: tuple[float, ...] = AXES, extend: bool = True) -> np.ndarray:
     """Scan points (robot frame, shape (N, 2)) plus the wall pieces filled between them.
 
     ``angles_deg`` sorted ascending; ``ranges`` NaN where invalid; ``offset_deg`` = robot
     heading minus the heading snapped to 45 degrees; ``wall_dirs_deg`` the walls' directions
-    (mod 180) in that snapped frame.
+    (mod 180) in that snapped frame; ``extend``: run walls on into the unseen sector at
+    occlusion edges (the safe reading for the openings at the robot's own place; a look far
+    ahead would take a far wall seen at a grazing angle for one across its path).
     """
     ok = np.isfinite(ranges)
     a = np.radians(angles_deg[ok] + offset_deg)          # snapped frame
@@ -144,7 +146,7 @@ def densify(angles_deg: np.ndarray, ranges: np.ndarray, offset_deg: float,
             continue
         # An occlusion edge: the nearer wall ends somewhere in the unseen sector. Unknown is
         # not free: extend it up to the other ray, which passed its end.
-        if abs(r[i] - r[j]) < DEPTH_JUMP_M:
+        if not extend or abs(r[i] - r[j]) < DEPTH_JUMP_M:
             continue
         near, kind, ray = (i, before, a[j]) if r[i] < r[j] else (j, after, a[i])
         turn = math.remainder(ray - a[near], 2 * math.pi)

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from perception.ahead import stretches_along
+from perception.ahead import Visible, stretches_along
 from perception.compass import TURNS_DEG, snapped_heading, wrap_deg
 from perception.openings import opening_depth
 from perception.percept import FoodSighting, LandmarkSighting, Percept
@@ -20,6 +20,8 @@ from tamwg_mj.maze.rays import band_clearances, ray_distances, segment_clearance
 
 # The rat's visual field: 320 degrees, a 40-degree blind spot behind.
 FIELD_OF_VIEW_DEG = 320.0
+# What the ideal rat sees of the walls around it, for judging the way ahead: a fine fan.
+VIEW_RAYS_DEG = np.arange(-180.0, 180.0, 0.5)
 
 
 def maze_segments(maze: MazeConfig) -> np.ndarray:
@@ -68,9 +70,12 @@ def ideal_percept(maze: MazeConfig, pose: tuple[float, float, float],
             food = FoodSighting(bearing, dist)
     turns, clear = ideal_openings(maze, x, y, heading, segs, half_width)
     forward = float(ray_distances(segs, x, y, np.array([math.radians(heading)]))[0])
-    clearances = segment_clearances(segs, x, y, snapped_heading(heading), half_width)
+    snapped = snapped_heading(heading)
+    clearances = segment_clearances(segs, x, y, snapped, half_width)
+    view = Visible(VIEW_RAYS_DEG, ray_distances(segs, x, y, np.radians(heading + VIEW_RAYS_DEG)))
     ahead = tuple(stretches_along(clearances, t, c, half_width,
-                                  opening_depth(maze.corridor_width))
+                                  opening_depth(maze.corridor_width), visible=view,
+                                  offset_deg=heading - snapped)
                   for t, c in zip(turns, clear))
     return Percept(landmarks=tuple(landmarks), food=food, openings_deg=turns,
                    opening_clearance_m=clear, forward_clearance_m=forward, ahead=ahead)

@@ -73,7 +73,7 @@ def settle(step_m: float, stretches: Sequence[Stretch], turn_deg: float) -> floa
     place = decision_place(stretches, turn_deg)
     if place is not None:
         start, end = place
-        if abs(step_m - (start + end) / 2) <= (end - start) / 4:
+        if abs(step_m - (start + end) / 2) <= max((end - start) / 4, MIN_PLACE_M / 2):
             return step_m                          # the step ends amid the decision place
         if landing.end_m <= start + 1e-9 and settled(landing):
             return step_m                          # a corridor before it
@@ -81,6 +81,11 @@ def settle(step_m: float, stretches: Sequence[Stretch], turn_deg: float) -> floa
     if settled(landing) or landing is stretches[-1]:
         return step_m
     nxt = next((s for s in stretches[1:] if settled(s) and s.start_m > step_m), None)
-    if nxt is None:
-        return step_m
-    return min(nxt.start_m + MIN_PLACE_M / 2, nxt.middle_m)
+    if nxt is not None:
+        return min(nxt.start_m + MIN_PLACE_M / 2, nxt.middle_m)
+    # Nothing settled ahead that the rat can see (a junction still hidden behind its
+    # corners): stop short, in the corridor it is in, and look again from there.
+    last = next((s for s in reversed(stretches) if s.end_m < step_m and settled(s)), None)
+    if last is not None and last.end_m - MIN_PLACE_M / 2 > 0:
+        return max(last.start_m, last.end_m - MIN_PLACE_M / 2)
+    return step_m
