@@ -73,9 +73,20 @@ class Stretch:
         return (self.start_m + self.end_m) / 2
 
 
+# A diagonal crosses a corridor along sqrt(2) times its width: to lead out of the corridor (not
+# just across it) it must be free that much further.
+DIAGONAL_DEPTH_FACTOR = math.sqrt(2.0)
+
+
+def direction_depths(depth: float) -> np.ndarray:
+    """The free depth that opens each of the eight directions relative to the heading
+    (k x 45 degrees): ``depth`` straight and square, sqrt(2) x ``depth`` diagonally."""
+    return np.where(np.arange(N_DIRECTIONS) % 2 == 1, depth * DIAGONAL_DEPTH_FACTOR, depth)
+
+
 def masks(clear: np.ndarray, depth: float) -> np.ndarray:
-    """Bit masks (K,) of the directions whose clearance reaches ``depth``."""
-    bits = (clear >= depth).astype(np.int64) << np.arange(N_DIRECTIONS)
+    """Bit masks (K,) of the directions whose clearance reaches their depth."""
+    bits = (clear >= direction_depths(depth)[None, :]).astype(np.int64) << np.arange(N_DIRECTIONS)
     return bits.sum(axis=1)
 
 
@@ -89,15 +100,17 @@ def seen_clearances(positions: np.ndarray, visible: Visible, offset_deg: float,
     dirs = np.radians(45.0 * np.arange(N_DIRECTIONS))
     u = np.stack([np.cos(dirs), np.sin(dirs)], axis=1)                 # 8 x 2
     n = np.stack([-u[:, 1], u[:, 0]], axis=1)
-    t = np.linspace(depth / 6, depth, 6)
+    frac = np.linspace(1 / 6, 1.0, 6)
+    t = direction_depths(depth)[:, None] * frac[None, :]                # 8 x T
     lat = np.array([0.0])
-    # K x 8 x T x 3 sample points of every band, in the snapped frame, then the robot frame.
-    q = (positions[:, None, None, None, :] + t[None, None, :, None, None] * u[None, :, None, None, :]
+    # K x 8 x T x L sample points of every band, in the snapped frame, then the robot frame.
+    q = (positions[:, None, None, None, :] + t[None, :, :, None, None] * u[None, :, None, None, :]
          + lat[None, None, None, :, None] * n[None, :, None, None, :])
     qr = np.stack([q[..., 0] * c - q[..., 1] * s, q[..., 0] * s + q[..., 1] * c], axis=-1)
     seen = visible(qr).all(axis=3)                                      # K x 8 x T
-    first_unseen = np.where(~seen, t[None, None, :], np.inf).min(axis=2)
-    return np.where(np.isfinite(first_unseen), first_unseen - depth / 6, np.inf)
+    first_unseen = np.where(~seen, t[None, :, :], np.inf).min(axis=2)
+    step = t[:, 0][None, :]
+    return np.where(np.isfinite(first_unseen), first_unseen - step, np.inf)
 
 
 def stretches_along(clearances: Clearances, turn_deg: float, free_m: float, body_m: float,

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from perception.ahead import Visible, scan_clearances, stretches_along
+from perception.ahead import Visible, direction_depths, scan_clearances, stretches_along
 from perception.compass import TURNS_DEG
 from perception.walls import AXES, densify
 
@@ -176,13 +176,14 @@ def detect_openings(ranges: np.ndarray | None, angles_deg: np.ndarray | None,
     offset = axis_offset_deg(points, filt[valid]) if axis_offset is None else float(axis_offset)
     # Band tests against the walls rebuilt between the rays, not just the sparse points.
     dense = densify(angles, filt, offset, wall_dirs_deg)
+    depths = direction_depths(depth)
     turns, clear = [], []
     for turn in TURNS_DEG:
         direction = turn - offset
         if not _sector_valid(angles, valid, direction):
             continue
         c = band_clearance(dense, math.radians(direction), half_width)
-        if c >= depth:
+        if c >= depths[round(turn / 45.0) % 8]:
             turns.append(180.0 if turn == -180.0 else float(turn))
             clear.append(c)
     order = np.argsort(turns)

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from perception.ahead import Visible, stretches_along
+from perception.ahead import Visible, direction_depths, stretches_along
 from perception.compass import TURNS_DEG, snapped_heading, wrap_deg
 from perception.openings import opening_depth
 from perception.percept import FoodSighting, LandmarkSighting, Percept
@@ -36,10 +36,10 @@ def ideal_openings(maze: MazeConfig, x: float, y: float, heading_deg: float,
     segs = maze_segments(maze) if segments is None else segments
     clearances = band_clearances(segs, x, y, np.radians(heading_deg + np.array(TURNS_DEG)),
                                  half_width)
-    depth = opening_depth(maze.corridor_width)
+    depths = direction_depths(opening_depth(maze.corridor_width))
     turns, clear = [], []
     for turn, c in zip(TURNS_DEG, clearances):
-        if c >= depth:
+        if c >= depths[round(turn / 45.0) % 8]:
             turns.append(180.0 if turn == -180.0 else turn)
             clear.append(float(c))
     order = np.argsort(turns)

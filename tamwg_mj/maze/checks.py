@@ -77,21 +77,22 @@ def check_places(maze: Maze, names: Iterable[str], key: str, *, ends_only: bool)
                               f"end; use one of: {ends}")
 
 
-def expected_wg_nodes(maze: Maze, half_width: float, depth: float) -> int:
+def expected_wg_nodes(maze: Maze, half_width: float, depths: np.ndarray) -> int:
     """World-graph nodes the paper's rule gives after full exploration: one per place (dead
     end, junction, platform, bend) and one per corridor stretch between places on which the
     rat perceives nothing but the corridor (both ways along it open, nothing else)."""
     count = len(maze.places)
     for link in maze.links:
-        if link.region and corridor_stretch_m(maze, link.a, link.b, half_width, depth) \
+        if link.region and corridor_stretch_m(maze, link.a, link.b, half_width, depths) \
                 >= MIN_STRETCH_M:
             count += 1
     return count
 
 
-def corridor_stretch_m(maze: Maze, a: str, b: str, half_width: float, depth: float) -> float:
+def corridor_stretch_m(maze: Maze, a: str, b: str, half_width: float, depths: np.ndarray
+                       ) -> float:
     """Length of the longest run of the centre line a -> b where only the two directions
-    along it are open."""
+    along it are open (``depths``: the free depth of each direction relative to the move)."""
     pa, pb = maze.place(a), maze.place(b)
     length = math.hypot(pb.x - pa.x, pb.y - pa.y)
     if length < 1e-9:
@@ -102,7 +103,7 @@ def corridor_stretch_m(maze: Maze, a: str, b: str, half_width: float, depth: flo
     best = run = 0.0
     for s in np.arange(0.0, length + 1e-9, SAMPLE_STEP_M):
         x, y = pa.x + s * ux, pa.y + s * uy
-        if open_directions(maze.walls, x, y, half_width, depth) == corridor:
+        if open_directions(maze.walls, x, y, half_width, depths, along) == corridor:
             run += SAMPLE_STEP_M
             best = max(best, run)
         else:

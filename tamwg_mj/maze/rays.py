@@ -76,8 +76,8 @@ def segment_clearances(segments: np.ndarray, x: float, y: float, snapped_deg: fl
 
 
 def open_directions(segments: np.ndarray, x: float, y: float, half_width: float,
-                    depth: float) -> int:
+                    depths: np.ndarray, heading_index: int = 0) -> int:
     """The absolute directions (bit j = 45 j degrees) whose robot-wide band is free for at
-    least ``depth`` metres at (x, y)."""
+    least its depth at (x, y); ``depths`` (8) are relative to direction ``heading_index``."""
     clear = band_clearances(segments, x, y, np.radians(45.0 * np.arange(8)), half_width)
-    return int(sum(1 << j for j in range(8) if clear[j] >= depth))
+    return int(sum(1 << j for j in range(8) if clear[j] >= depths[(j - heading_index) % 8]))

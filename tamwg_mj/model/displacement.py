@@ -18,7 +18,8 @@ Terms, all along the chosen direction, sets of open directions as bit masks:
 - a stretch is *settled* (a corridor, a dead end: where a move may end) when it is at least
   ``MIN_PLACE_M`` long and open only along the move (ahead, back); the thin band at a
   junction's edge, the diagonals that open on a wide junction's approach and the mouth of an
-  arm on a platform are not.
+  arm on a platform are not. A move that stays in its stretch does not end within
+  ``EDGE_M`` of a transitional one (where sensing noise decides which side it is on).
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ from perception.ahead import Stretch
 
 MIN_DECISION_M = 0.05
 MIN_PLACE_M = 0.2
+EDGE_M = 0.1           # a move does not end this close before a transitional stretch
 
 
 def _is_subset(mask: int, of: int) -> bool:
@@ -59,18 +61,29 @@ def decision_place(stretches: Sequence[Stretch], turn_deg: float) -> tuple[float
 
 def settle(step_m: float, stretches: Sequence[Stretch], turn_deg: float) -> float:
     """Where a move of ``step_m`` in direction ``turn_deg`` along the stretches should end."""
-    if not stretches or step_m <= stretches[0].end_m:
-        return step_m                              # still in the current stretch
-    landing = next((s for s in stretches if s.start_m <= step_m <= s.end_m), stretches[-1])
+    if not stretches:
+        return step_m
     k = round(turn_deg / 45.0)
-    along = (1 << (k % 8)) | (1 << ((k + 4) % 8))
+    ahead_bit = 1 << (k % 8)
+    along = ahead_bit | (1 << ((k + 4) % 8))
 
     def settled(s: Stretch) -> bool:
-        """Long enough, and open only along the move: a corridor or a dead end, where a
-        move may end."""
-        return s.length_m >= MIN_PLACE_M and _is_subset(s.open_mask, along)
+        """Long enough, and open only along the move: a corridor, or the dead end at the
+        wall ahead (a stretch with nothing open ahead that is not the last is the thin band
+        before a junction whose sides do not show yet), where a move may end."""
+        dead_end_ok = bool(s.open_mask & ahead_bit) or (s is stretches[-1] and s.bounded)
+        return s.length_m >= MIN_PLACE_M and _is_subset(s.open_mask, along) and dead_end_ok
 
     place = decision_place(stretches, turn_deg)
+    current = stretches[0]
+    if step_m <= current.end_m:                    # still in the current stretch ...
+        nxt = stretches[1] if len(stretches) > 1 else None
+        edge = current.end_m - EDGE_M
+        if nxt is not None and not settled(nxt) and step_m > edge > 0 and (
+                place is None or nxt.start_m < place[0] - 1e-9):
+            return edge                            # ... but not at the edge of a transition
+        return step_m
+    landing = next((s for s in stretches if s.start_m <= step_m <= s.end_m), stretches[-1])
     if place is not None:
         start, end = place
         if abs(step_m - (start + end) / 2) <= max((end - start) / 4, MIN_PLACE_M / 2):

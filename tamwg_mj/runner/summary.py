@@ -6,6 +6,7 @@ from functools import lru_cache
 from importlib import metadata
 from typing import Any
 
+from perception.ahead import direction_depths
 from perception.openings import opening_depth
 from tamwg_mj.config.run import RunConfig
 from tamwg_mj.maze.checks import expected_wg_nodes
@@ -43,7 +44,8 @@ def expected_nodes(cfg: RunConfig) -> int:
 
 @lru_cache(maxsize=16)
 def _expected(maze: Any, half_width: float) -> int:
-    return expected_wg_nodes(maze, half_width, opening_depth(maze.corridor_width))
+    return expected_wg_nodes(maze, half_width,
+                             direction_depths(opening_depth(maze.corridor_width)))
 
 
 def phase_summary(records: list[TrialRecord], wg_nodes_end: int | None,
