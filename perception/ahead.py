@@ -78,6 +78,17 @@ class Stretch:
 DIAGONAL_DEPTH_FACTOR = math.sqrt(2.0)
 
 
+# ... and leave the body more room at the corners it passes: a diagonal that clears a corner by
+# a centimetre is no way a robot (or a rat) takes.
+DIAGONAL_WIDTH_FACTOR = 1.5
+
+
+def direction_half_widths(half_width: float) -> np.ndarray:
+    """Half the band each of the eight relative directions must leave free."""
+    return np.where(np.arange(N_DIRECTIONS) % 2 == 1, half_width * DIAGONAL_WIDTH_FACTOR,
+                    half_width)
+
+
 def direction_depths(depth: float) -> np.ndarray:
     """The free depth that opens each of the eight directions relative to the heading
     (k x 45 degrees): ``depth`` straight and square, sqrt(2) x ``depth`` diagonally."""
@@ -138,8 +149,8 @@ def stretches_along(clearances: Clearances, turn_deg: float, free_m: float, body
         if i == len(s) or m[i] != m[begin]:
             end = float(s[i - 1]) if i == len(s) else float((s[i - 1] + s[i]) / 2)
             last = i == len(s)
-            out.append(Stretch(float(s[begin]) if begin == 0 else float((s[begin - 1] + s[begin]) / 2),
-                               end, int(m[begin]), bounded=(not last) or wall_limited))
+            start = float(s[begin]) if begin == 0 else float((s[begin - 1] + s[begin]) / 2)
+            out.append(Stretch(start, end, int(m[begin]), bounded=(not last) or wall_limited))
             begin = i
     return tuple(out)
 
@@ -154,6 +165,7 @@ def scan_clearances(points: np.ndarray, offset_deg: float, half_width: float) ->
                            points[:, 0] * s_ + points[:, 1] * c])
     dirs = np.radians(45.0 * np.arange(N_DIRECTIONS))
     ux, uy = np.cos(dirs), np.sin(dirs)
+    widths = direction_half_widths(half_width)
 
     def clear(positions: np.ndarray) -> np.ndarray:
         if len(positions) == 0:
@@ -169,7 +181,7 @@ def scan_clearances(points: np.ndarray, offset_deg: float, half_width: float) ->
         for k in range(N_DIRECTIONS):
             fwd = rx * ux[k] + ry * uy[k]
             lat = np.abs(ry * ux[k] - rx * uy[k])
-            blocked = (fwd > 0) & (lat < half_width)
+            blocked = (fwd > 0) & (lat < widths[k])
             out[:, k] = np.where(blocked, fwd, np.inf).min(axis=1)
         return out
 

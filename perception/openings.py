@@ -27,7 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from perception.ahead import Visible, direction_depths, scan_clearances, stretches_along
+from perception.ahead import (Visible, direction_depths, direction_half_widths, scan_clearances,
+                             stretches_along)
 from perception.compass import TURNS_DEG
 from perception.walls import AXES, densify
 
@@ -53,6 +54,8 @@ ORIENTATION_REACH_M = 3.0  # far points are sparse; near walls decide the orient
 SPIKE_ABS_M = 0.05          # a reading further than this (+ SPIKE_REL of the median) from
 SPIKE_REL = 0.1             # its neighbours' median is a spike
 PARTIAL_FRACTION = 0.02     # more invalid rays than this flags the scan as partial
+FORWARD_REACH_DEG = 8.0     # rays this close to straight ahead give the forward range
+EXTEND_AHEAD_M = 1.5        # for the look ahead, walls are run on at occlusion edges this near
 
 
 @dataclass(frozen=True)
@@ -139,8 +142,10 @@ def _sector_valid(angles: np.ndarray, valid: np.ndarray, direction_deg: float) -
 
 
 def _forward(angles: np.ndarray, ranges: np.ndarray) -> float:
-    """Range straight ahead, interpolated between the nearest valid rays either side."""
-    ok = np.isfinite(ranges) & (np.abs(angles) <= 3.0)
+    """Range straight ahead: interpolated between the nearest valid rays either side (a
+    sparse fan may have none within a few degrees), else the nearest; 0 when none is within
+    FORWARD_REACH_DEG."""
+    ok = np.isfinite(ranges) & (np.abs(angles) <= FORWARD_REACH_DEG)
     if not ok.any():
         return 0.0
     a, r = angles[ok], ranges[ok]
@@ -177,20 +182,21 @@ def detect_openings(ranges: np.ndarray | None, angles_deg: np.ndarray | None,
     # Band tests against the walls rebuilt between the rays, not just the sparse points.
     dense = densify(angles, filt, offset, wall_dirs_deg)
     depths = direction_depths(depth)
+    widths = direction_half_widths(half_width)
     turns, clear = [], []
     for turn in TURNS_DEG:
         direction = turn - offset
         if not _sector_valid(angles, valid, direction):
             continue
-        c = band_clearance(dense, math.radians(direction), half_width)
+        c = band_clearance(dense, math.radians(direction), widths[round(turn / 45.0) % 8])
         if c >= depths[round(turn / 45.0) % 8]:
             turns.append(180.0 if turn == -180.0 else float(turn))
             clear.append(c)
     order = np.argsort(turns)
     turns_out = tuple(turns[i] for i in order)
     clear_out = tuple(clear[i] for i in order)
-    # Ahead, walls are not run on into unseen sectors (perception.walls.densify).
-    seen = densify(angles, filt, offset, wall_dirs_deg, extend=False)
+    # Ahead, only near walls are run on into unseen sectors (perception.walls.densify).
+    seen = densify(angles, filt, offset, wall_dirs_deg, extend_within_m=EXTEND_AHEAD_M)
     clearances = scan_clearances(seen, offset, half_width)
     # What was seen: every usable reading, the short ones the spike filter drops included
     # (a ray that stopped short saw no further, whatever stopped it).

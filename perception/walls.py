@@ -105,14 +105,16 @@ def _extend(p: np.ndarray, kind: float | None, ray: float, reach: float) -> np.n
 
 
 def densify(angles_deg: np.ndarray, ranges: np.ndarray, offset_deg: float,
-            wall_dirs_deg: tuple[float, ...] = AXES, extend: bool = True) -> np.ndarray:
+            wall_dirs_deg: tuple[float, ...] = AXES, extend_within_m: float = math.inf
+            ) -> np.ndarray:
     """Scan points (robot frame, shape (N, 2)) plus the wall pieces filled between them.
 
     ``angles_deg`` sorted ascending; ``ranges`` NaN where invalid; ``offset_deg`` = robot
     heading minus the heading snapped to 45 degrees; ``wall_dirs_deg`` the walls' directions
-    (mod 180) in that snapped frame; ``extend``: run walls on into the unseen sector at
-    occlusion edges (the safe reading for the openings at the robot's own place; a look far
-    ahead would take a far wall seen at a grazing angle for one across its path).
+    (mod 180) in that snapped frame; ``extend_within_m``: walls end points nearer than this
+    are run on into the unseen sector at occlusion edges (all of them: the safe reading for
+    the openings at the robot's own place; a look far ahead would take a far wall seen at a
+    grazing angle, run on, for one across its path).
     """
     ok = np.isfinite(ranges)
     a = np.radians(angles_deg[ok] + offset_deg)          # snapped frame
@@ -146,9 +148,11 @@ def densify(angles_deg: np.ndarray, ranges: np.ndarray, offset_deg: float,
             continue
         # An occlusion edge: the nearer wall ends somewhere in the unseen sector. Unknown is
         # not free: extend it up to the other ray, which passed its end.
-        if not extend or abs(r[i] - r[j]) < DEPTH_JUMP_M:
+        if abs(r[i] - r[j]) < DEPTH_JUMP_M:
             continue
         near, kind, ray = (i, before, a[j]) if r[i] < r[j] else (j, after, a[i])
+        if r[near] > extend_within_m:
+            continue
         turn = math.remainder(ray - a[near], 2 * math.pi)
         end = _extend(pts[near], kind, a[near] + EXTEND_FRACTION * turn, reach)
         if end is not None:

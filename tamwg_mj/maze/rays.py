@@ -10,6 +10,8 @@ import math
 
 import numpy as np
 
+from perception.ahead import DIAGONAL_WIDTH_FACTOR
+
 
 def ray_distances(segments: np.ndarray, x: float | np.ndarray, y: float | np.ndarray,
                   angles_rad: np.ndarray) -> np.ndarray:
@@ -32,19 +34,19 @@ def ray_distances(segments: np.ndarray, x: float | np.ndarray, y: float | np.nda
 
 
 def band_clearances(segments: np.ndarray, x: float | np.ndarray, y: float | np.ndarray,
-                    angles_rad: np.ndarray, half_width: float) -> np.ndarray:
+                    angles_rad: np.ndarray, half_width: float | np.ndarray) -> np.ndarray:
     """Free distance along each angle for a band of the robot's width.
 
-    ``x`` and ``y`` may be arrays of one origin per angle. Three parallel rays (centre and
+    ``x``, ``y`` and ``half_width`` may be arrays of one per angle. Three parallel rays (centre and
     both edges) find the walls the band runs into; a wall corner can still poke into the band
     between the rays, so wall end points lying inside the band ahead count too.
     """
     angles = np.atleast_1d(np.asarray(angles_rad, dtype=float))
     ox = np.broadcast_to(np.asarray(x, dtype=float), angles.shape)
     oy = np.broadcast_to(np.asarray(y, dtype=float), angles.shape)
-    offs = np.array([-half_width, 0.0, half_width])
+    hw = np.broadcast_to(np.asarray(half_width, dtype=float), angles.shape)
     a = np.repeat(angles, 3)
-    o = np.tile(offs, angles.size)
+    o = (hw[:, None] * np.array([-1.0, 0.0, 1.0])[None, :]).ravel()
     d = ray_distances(segments, np.repeat(ox, 3) - o * np.sin(a), np.repeat(oy, 3) + o * np.cos(a), a)
     clear = d.reshape(angles.size, 3).min(axis=1)
     px = np.concatenate([segments[:, 0], segments[:, 2]])[None, :] - ox[:, None]
@@ -52,7 +54,7 @@ def band_clearances(segments: np.ndarray, x: float | np.ndarray, y: float | np.n
     ux, uy = np.cos(angles)[:, None], np.sin(angles)[:, None]
     along = px * ux + py * uy
     across = np.abs(py * ux - px * uy)
-    inside = (along > 0) & (across < half_width)
+    inside = (along > 0) & (across < hw[:, None])
     corner = np.where(inside, along, np.inf).min(axis=1)
     return np.minimum(clear, corner)
 
@@ -63,13 +65,14 @@ def segment_clearances(segments: np.ndarray, x: float, y: float, snapped_deg: fl
     at (x, y) facing ``snapped_deg`` -> band clearances along the eight snapped directions."""
     c, s = math.cos(math.radians(snapped_deg)), math.sin(math.radians(snapped_deg))
     angles = np.radians(snapped_deg + 45.0 * np.arange(8))
+    widths = np.where(np.arange(8) % 2 == 1, half_width * DIAGONAL_WIDTH_FACTOR, half_width)
 
     def clear(positions: np.ndarray) -> np.ndarray:
         k = len(positions)
         wx = x + positions[:, 0] * c - positions[:, 1] * s
         wy = y + positions[:, 0] * s + positions[:, 1] * c
         out = band_clearances(segments, np.repeat(wx, 8), np.repeat(wy, 8), np.tile(angles, k),
-                              half_width)
+                              np.tile(widths, k))
         return out.reshape(k, 8)
 
     return clear
@@ -78,6 +81,9 @@ def segment_clearances(segments: np.ndarray, x: float, y: float, snapped_deg: fl
 def open_directions(segments: np.ndarray, x: float, y: float, half_width: float,
                     depths: np.ndarray, heading_index: int = 0) -> int:
     """The absolute directions (bit j = 45 j degrees) whose robot-wide band is free for at
-    least its depth at (x, y); ``depths`` (8) are relative to direction ``heading_index``."""
-    clear = band_clearances(segments, x, y, np.radians(45.0 * np.arange(8)), half_width)
+    least its depth at (x, y); ``depths`` (8) and the band widths (wider diagonally) are
+    relative to direction ``heading_index``."""
+    rel = (np.arange(8) - heading_index) % 8
+    widths = np.where(rel % 2 == 1, half_width * DIAGONAL_WIDTH_FACTOR, half_width)
+    clear = band_clearances(segments, x, y, np.radians(45.0 * np.arange(8)), widths)
     return int(sum(1 << j for j in range(8) if clear[j] >= depths[(j - heading_index) % 8]))

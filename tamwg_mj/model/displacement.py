@@ -79,8 +79,8 @@ def settle(step_m: float, stretches: Sequence[Stretch], turn_deg: float) -> floa
     if step_m <= current.end_m:                    # still in the current stretch ...
         nxt = stretches[1] if len(stretches) > 1 else None
         edge = current.end_m - EDGE_M
-        if nxt is not None and not settled(nxt) and step_m > edge > 0 and (
-                place is None or nxt.start_m < place[0] - 1e-9):
+        if nxt is not None and nxt.open_mask != current.open_mask and not settled(nxt) \
+                and step_m > edge > 0 and (place is None or nxt.start_m < place[0] - 1e-9):
             return edge                            # ... but not at the edge of a transition
         return step_m
     landing = next((s for s in stretches if s.start_m <= step_m <= s.end_m), stretches[-1])
@@ -95,7 +95,7 @@ def settle(step_m: float, stretches: Sequence[Stretch], turn_deg: float) -> floa
         return step_m
     nxt = next((s for s in stretches[1:] if settled(s) and s.start_m > step_m), None)
     if nxt is not None:
-        return min(nxt.start_m + MIN_PLACE_M / 2, nxt.middle_m)
+        return min(nxt.start_m + MIN_PLACE_M, nxt.middle_m)
     # Nothing settled ahead that the rat can see (a junction still hidden behind its
     # corners): stop short, in the corridor it is in, and look again from there.
     last = next((s for s in reversed(stretches) if s.end_m < step_m and settled(s)), None)
