@@ -27,9 +27,10 @@ LOOKAHEAD_M = 2.0      # how far along a direction the stretches are judged
 SAMPLE_M = 0.02        # spacing of the judged positions
 MARGIN_M = 0.02        # judged positions keep this much more than the body from the wall
 
-# positions (K, 2) in the robot's snapped frame -> band clearances (K, 8) along the eight
-# snapped directions (column k: k x 45 degrees counter-clockwise from the snapped heading).
-Clearances = Callable[[np.ndarray], np.ndarray]
+# (positions (K, 2) in the robot's snapped frame, band half-widths (8)) -> band clearances
+# (K, 8) along the eight snapped directions (column k: k x 45 degrees counter-clockwise from
+# the snapped heading).
+Clearances = Callable[[np.ndarray, np.ndarray], np.ndarray]
 VIEW_MARGIN_M = 0.02   # a point counts as seen when the ray towards it ran this much beyond it
 
 
@@ -83,28 +84,33 @@ DIAGONAL_DEPTH_FACTOR = math.sqrt(2.0)
 DIAGONAL_WIDTH_FACTOR = 1.5
 
 
-def direction_half_widths(half_width: float) -> np.ndarray:
-    """Half the band each of the eight relative directions must leave free."""
-    return np.where(np.arange(N_DIRECTIONS) % 2 == 1, half_width * DIAGONAL_WIDTH_FACTOR,
-                    half_width)
+def _diagonal(heading_k: int) -> np.ndarray:
+    """Which of the eight directions are diagonal to a heading along direction ``heading_k``."""
+    return (np.arange(N_DIRECTIONS) - heading_k) % 2 == 1
 
 
-def direction_depths(depth: float) -> np.ndarray:
-    """The free depth that opens each of the eight directions relative to the heading
-    (k x 45 degrees): ``depth`` straight and square, sqrt(2) x ``depth`` diagonally."""
-    return np.where(np.arange(N_DIRECTIONS) % 2 == 1, depth * DIAGONAL_DEPTH_FACTOR, depth)
+def direction_half_widths(half_width: float, heading_k: int = 0) -> np.ndarray:
+    """Half the band each of the eight directions must leave free, for a rat heading along
+    direction ``heading_k`` (both relative to the same frame)."""
+    return np.where(_diagonal(heading_k), half_width * DIAGONAL_WIDTH_FACTOR, half_width)
 
 
-def masks(clear: np.ndarray, depth: float) -> np.ndarray:
+def direction_depths(depth: float, heading_k: int = 0) -> np.ndarray:
+    """The free depth that opens each of the eight directions for a rat heading along
+    ``heading_k``: ``depth`` straight and square, sqrt(2) x ``depth`` diagonally."""
+    return np.where(_diagonal(heading_k), depth * DIAGONAL_DEPTH_FACTOR, depth)
+
+
+def masks(clear: np.ndarray, depths: np.ndarray) -> np.ndarray:
     """Bit masks (K,) of the directions whose clearance reaches their depth."""
-    bits = (clear >= direction_depths(depth)[None, :]).astype(np.int64) << np.arange(N_DIRECTIONS)
+    bits = (clear >= depths[None, :]).astype(np.int64) << np.arange(N_DIRECTIONS)
     return bits.sum(axis=1)
 
 
 def seen_clearances(positions: np.ndarray, visible: Visible, offset_deg: float,
-                    half_width: float, depth: float) -> np.ndarray:
+                    depths: np.ndarray) -> np.ndarray:
     """(K, 8): how far along each snapped direction from each position the rat has seen the
-    way (up to ``depth``; beyond it, inf). The centre line of the band is what must have been
+    way (up to its depth, ``depths``; beyond it, inf). The centre line of the band is what must have been
     seen: the near side of a side corridor hides behind the corner until the rat is in the
     junction, while its middle and far wall show from a step before."""
     c, s = math.cos(math.radians(-offset_deg)), math.sin(math.radians(-offset_deg))
@@ -112,7 +118,7 @@ def seen_clearances(positions: np.ndarray, visible: Visible, offset_deg: float,
     u = np.stack([np.cos(dirs), np.sin(dirs)], axis=1)                 # 8 x 2
     n = np.stack([-u[:, 1], u[:, 0]], axis=1)
     frac = np.linspace(1 / 6, 1.0, 6)
-    t = direction_depths(depth)[:, None] * frac[None, :]                # 8 x T
+    t = depths[:, None] * frac[None, :]                                 # 8 x T
     lat = np.array([0.0])
     # K x 8 x T x L sample points of every band, in the snapped frame, then the robot frame.
     q = (positions[:, None, None, None, :] + t[None, :, :, None, None] * u[None, :, None, None, :]
@@ -130,7 +136,9 @@ def stretches_along(clearances: Clearances, turn_deg: float, free_m: float, body
                     ) -> tuple[Stretch, ...]:
     """The stretches along the snapped direction ``turn_deg`` (relative to the snapped
     heading), from the rat's place out to the wall ahead (``free_m``, minus the body) or
-    ``lookahead_m``; with ``visible``, a direction is open only as far as it was seen."""
+    ``lookahead_m``; with ``visible``, a direction is open only as far as it was seen. Each
+    place ahead is judged as the rat will perceive it on arrival, heading along the move
+    (which directions are diagonal, with their wider band and deeper reach, follows it)."""
     wall_limited = free_m - body_m - MARGIN_M < lookahead_m
     reach = max(0.0, min(lookahead_m, free_m - body_m - MARGIN_M))
     s = np.arange(0.0, reach + 1e-9, SAMPLE_M)
@@ -138,11 +146,12 @@ def stretches_along(clearances: Clearances, turn_deg: float, free_m: float, body
         return ()
     u = np.array([math.cos(math.radians(turn_deg)), math.sin(math.radians(turn_deg))])
     positions = s[:, None] * u[None, :]
-    clear = clearances(positions)
+    k = round(turn_deg / 45.0) % N_DIRECTIONS
+    depths = direction_depths(depth, k)
+    clear = clearances(positions, direction_half_widths(body_m, k))
     if visible is not None:
-        clear = np.minimum(clear, seen_clearances(positions, visible, offset_deg,
-                                                  body_m, depth))
-    m = masks(clear, depth)
+        clear = np.minimum(clear, seen_clearances(positions, visible, offset_deg, depths))
+    m = masks(clear, depths)
     out = []
     begin = 0
     for i in range(1, len(s) + 1):
@@ -155,7 +164,7 @@ def stretches_along(clearances: Clearances, turn_deg: float, free_m: float, body
     return tuple(out)
 
 
-def scan_clearances(points: np.ndarray, offset_deg: float, half_width: float) -> Clearances:
+def scan_clearances(points: np.ndarray, offset_deg: float) -> Clearances:
     """Clearances judged from scan points (robot frame, N x 2) at hypothetical positions
     (given in the snapped frame): the band along each snapped direction, as ``band_clearance``
     does at the robot's own place."""
@@ -165,9 +174,8 @@ def scan_clearances(points: np.ndarray, offset_deg: float, half_width: float) ->
                            points[:, 0] * s_ + points[:, 1] * c])
     dirs = np.radians(45.0 * np.arange(N_DIRECTIONS))
     ux, uy = np.cos(dirs), np.sin(dirs)
-    widths = direction_half_widths(half_width)
 
-    def clear(positions: np.ndarray) -> np.ndarray:
+    def clear(positions: np.ndarray, widths: np.ndarray) -> np.ndarray:
         if len(positions) == 0:
             return np.zeros((0, N_DIRECTIONS))
         lo, hi = positions.min(axis=0) - 1.0, positions.max(axis=0) + 1.0

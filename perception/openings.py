@@ -55,7 +55,7 @@ SPIKE_ABS_M = 0.05          # a reading further than this (+ SPIKE_REL of the me
 SPIKE_REL = 0.1             # its neighbours' median is a spike
 PARTIAL_FRACTION = 0.02     # more invalid rays than this flags the scan as partial
 FORWARD_REACH_DEG = 8.0     # rays this close to straight ahead give the forward range
-EXTEND_AHEAD_M = 1.5        # for the look ahead, walls are run on at occlusion edges this near
+EXTEND_AHEAD_M = 0.0        # for the look ahead, walls are run on at occlusion edges this near
 
 
 @dataclass(frozen=True)
@@ -197,7 +197,7 @@ def detect_openings(ranges: np.ndarray | None, angles_deg: np.ndarray | None,
     clear_out = tuple(clear[i] for i in order)
     # Ahead, only near walls are run on into unseen sectors (perception.walls.densify).
     seen = densify(angles, filt, offset, wall_dirs_deg, extend_within_m=EXTEND_AHEAD_M)
-    clearances = scan_clearances(seen, offset, half_width)
+    clearances = scan_clearances(seen, offset)
     # What was seen: every usable reading, the short ones the spike filter drops included
     # (a ray that stopped short saw no further, whatever stopped it).
     raw = r[np.argsort((a_in + 180.0) % 360.0 - 180.0)]

@@ -72,7 +72,7 @@ def ideal_percept(maze: MazeConfig, pose: tuple[float, float, float],
     turns, clear = ideal_openings(maze, x, y, heading, segs, half_width)
     forward = float(ray_distances(segs, x, y, np.array([math.radians(heading)]))[0])
     snapped = snapped_heading(heading)
-    clearances = segment_clearances(segs, x, y, snapped, half_width)
+    clearances = segment_clearances(segs, x, y, snapped)
     view = Visible(VIEW_RAYS_DEG, ray_distances(segs, x, y, np.radians(heading + VIEW_RAYS_DEG)))
     ahead = tuple(stretches_along(clearances, t, c, half_width,
                                   opening_depth(maze.corridor_width), visible=view,

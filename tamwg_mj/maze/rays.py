@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from perception.ahead import DIAGONAL_WIDTH_FACTOR
+from perception.ahead import direction_half_widths
 
 
 def ray_distances(segments: np.ndarray, x: float | np.ndarray, y: float | np.ndarray,
@@ -59,15 +59,13 @@ def band_clearances(segments: np.ndarray, x: float | np.ndarray, y: float | np.n
     return np.minimum(clear, corner)
 
 
-def segment_clearances(segments: np.ndarray, x: float, y: float, snapped_deg: float,
-                       half_width: float):
+def segment_clearances(segments: np.ndarray, x: float, y: float, snapped_deg: float):
     """A clearance function for ``perception.ahead``: positions in the snapped frame of a rat
     at (x, y) facing ``snapped_deg`` -> band clearances along the eight snapped directions."""
     c, s = math.cos(math.radians(snapped_deg)), math.sin(math.radians(snapped_deg))
     angles = np.radians(snapped_deg + 45.0 * np.arange(8))
-    widths = np.where(np.arange(8) % 2 == 1, half_width * DIAGONAL_WIDTH_FACTOR, half_width)
 
-    def clear(positions: np.ndarray) -> np.ndarray:
+    def clear(positions: np.ndarray, widths: np.ndarray) -> np.ndarray:
         k = len(positions)
         wx = x + positions[:, 0] * c - positions[:, 1] * s
         wy = y + positions[:, 0] * s + positions[:, 1] * c
@@ -83,7 +81,6 @@ def open_directions(segments: np.ndarray, x: float, y: float, half_width: float,
     """The absolute directions (bit j = 45 j degrees) whose robot-wide band is free for at
     least its depth at (x, y); ``depths`` (8) and the band widths (wider diagonally) are
     relative to direction ``heading_index``."""
-    rel = (np.arange(8) - heading_index) % 8
-    widths = np.where(rel % 2 == 1, half_width * DIAGONAL_WIDTH_FACTOR, half_width)
+    widths = direction_half_widths(half_width, heading_index)
     clear = band_clearances(segments, x, y, np.radians(45.0 * np.arange(8)), widths)
     return int(sum(1 << j for j in range(8) if clear[j] >= depths[(j - heading_index) % 8]))
