@@ -99,7 +99,9 @@ class ActionSelectionS:
         room = clearances.get(turn, 0.0) - self.p.stop_distance
         step = min(self.p.step_length, room)
         if ahead and ahead.get(turn):
-            step = min(settle(step, ahead[turn], turn), room)
+            # The look-ahead ends short of the walls it saw; ``room`` is measured against
+            # walls run on into unseen sectors, which may close a mouth it sees open.
+            step = settle(step, ahead[turn], turn)
         return Action(winner, turn, direction, step if step >= self.p.min_step else 0.0)
 
 
