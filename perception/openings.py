@@ -55,6 +55,7 @@ SPIKE_ABS_M = 0.05          # a reading further than this (+ SPIKE_REL of the me
 SPIKE_REL = 0.1             # its neighbours' median is a spike
 PARTIAL_FRACTION = 0.02     # more invalid rays than this flags the scan as partial
 FORWARD_REACH_DEG = 8.0     # rays this close to straight ahead give the forward range
+WALL_PAIR_MAX_M = 0.3       # neighbouring scan points this close may lie on one wall
 EXTEND_AHEAD_M = 0.0        # for the look ahead, walls are run on at occlusion edges this near
 
 
@@ -124,6 +125,42 @@ def axis_offset_deg(points: np.ndarray, weights: np.ndarray) -> float:
     omega = float(fine[int(np.argmax(scores(fine)))])
     # Walls appear at -offset (mod 90); snap to the nearest multiple of 45 degrees.
     return float((-omega + 22.5) % 45.0 - 22.5)
+
+
+def refine_axis_offset(ranges: np.ndarray, angles_deg: np.ndarray, guess_deg: float,
+                       span_deg: float = 6.0) -> float | None:
+    """The robot's heading offset from the walls' directions (in [-22.5, 22.5) deg), within
+    ``span_deg`` of a guess (odometry's): the walls, seen as lines, give the robot's
+    orientation as a compass would. Three neighbouring scan points that lie on one straight
+    wall give its direction exactly; the estimate is the length-weighted median of those
+    directions (walls run along multiples of 45 degrees). None when no wall is in view."""
+    angles, filt = clean_scan(np.asarray(ranges, dtype=float), np.asarray(angles_deg, dtype=float))
+    ok = np.isfinite(filt)
+    rad = np.radians(angles[ok])
+    pts = np.column_stack([filt[ok] * np.cos(rad), filt[ok] * np.sin(rad)])
+    if len(pts) < 3:
+        return None
+    d1 = np.roll(pts, -1, axis=0) - pts              # point i -> i+1
+    d2 = np.roll(pts, -2, axis=0) - np.roll(pts, -1, axis=0)
+    a1, a2 = np.arctan2(d1[:, 1], d1[:, 0]), np.arctan2(d2[:, 1], d2[:, 0])
+    l1, l2 = np.hypot(*d1.T), np.hypot(*d2.T)
+    straight = np.abs(np.angle(np.exp(1j * (a2 - a1)))) < np.radians(0.5)
+    short = (l1 < WALL_PAIR_MAX_M) & (l2 < WALL_PAIR_MAX_M) & (l1 > 1e-4)
+    near = np.hypot(pts[:, 0], pts[:, 1]) < ORIENTATION_REACH_M
+    use = straight & short & near
+    if not use.any():
+        return None
+    # A wall along world direction W appears at W - heading; its offset from the grid of 45.
+    off = (-np.degrees(a1[use]) + 22.5) % 45.0 - 22.5
+    dev = (off - guess_deg + 22.5) % 45.0 - 22.5
+    keep = np.abs(dev) <= span_deg
+    if not keep.any():
+        return None
+    order = np.argsort(dev[keep])
+    w = l1[use][keep][order]
+    cum = np.cumsum(w)
+    median = float(dev[keep][order][int(np.searchsorted(cum, cum[-1] / 2))])
+    return float((guess_deg + median + 22.5) % 45.0 - 22.5)
 
 
 def band_clearance(points: np.ndarray, direction_rad: float,

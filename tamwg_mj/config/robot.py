@@ -51,6 +51,8 @@ class RobotConfig:
     wheel_radius_error: float = 0.003   # std of each wheel's calibration error (fraction)
     gyro_noise_dps: float = 0.5         # white noise on each gyro sample (deg/s)
     gyro_bias_dps: float = 0.1          # std of the constant gyro bias drawn at reset (deg/s)
+    heading_from_walls: bool = True     # at each decision, correct the odometric heading from
+                                        # the walls' directions in the range scan (a compass)
     # --- food ------------------------------------------------------------------------------
     reach_radius: float = 0.2           # robot centre within this of the food: it can eat
 

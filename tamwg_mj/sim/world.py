@@ -160,6 +160,10 @@ class World:
             odom[2] += dth
         self._gyro_last = rate if n else self._gyro_last
 
+    def correct_heading(self, delta_deg: float) -> None:
+        """Shift the odometric heading by ``delta_deg`` (a correction from another sense)."""
+        self._odom[2] += math.radians(delta_deg)
+
     def _read_encoders(self) -> tuple[float, float]:
         q, ticks = self.data.qpos, self.robot.encoder_ticks_per_rev
         left, right = float(q[self._enc[0]]), float(q[self._enc[1]])

@@ -11,7 +11,7 @@ import numpy as np
 from controllers.executor import MotionExecutor
 from perception.compass import axis_offset, snapped_heading
 from perception.landmarks import CylinderSpec
-from perception.openings import opening_depth
+from perception.openings import opening_depth, refine_axis_offset
 from perception.pipeline import SceneSpec, perceive
 from tamwg_mj.config.maze import MazeConfig
 from tamwg_mj.config.robot import RobotConfig
@@ -76,7 +76,10 @@ class PhysicsWorld:
         faults = self.cfg.faults
         images = faulty_images(obs.images, faults, self.fault_rng) if render else None
         ranges = faulty_ranges(obs.ranges, faults, self.fault_rng) if faults.any else obs.ranges
-        odom = self.slip(obs.odom_pose, self.fault_rng)
+        odom_pose = obs.odom_pose
+        if self.cfg.robot.heading_from_walls:
+            odom_pose = self._wall_compass(ranges, obs.range_angles_deg, odom_pose)
+        odom = self.slip(odom_pose, self.fault_rng)
         percept = perceive(images, obs.cameras, ranges, obs.range_angles_deg, self.scene,
                            look_for_food=self.cfg.perception.look_for_food,
                            axis_offset_deg=axis_offset(odom[2]),
@@ -84,6 +87,18 @@ class PhysicsWorld:
         self.timer.add("perception", time.perf_counter() - t1)
         return Sensed(percept, odom, obs.true_pose, eaten, obs.sim_time_s,
                       images=images or None, food_xy=self.world.food_xy)
+
+    def _wall_compass(self, ranges: np.ndarray, angles: np.ndarray,
+                      odom: tuple[float, float, float]) -> tuple[float, float, float]:
+        """Correct the odometric heading from the walls' directions in the scan (gyro drift
+        would otherwise carry the robot into the side walls of a long corridor)."""
+        guess = axis_offset(odom[2])
+        seen = refine_axis_offset(ranges, angles, guess)
+        if seen is None:
+            return odom
+        delta = (seen - guess + 22.5) % 45.0 - 22.5
+        self.world.correct_heading(delta)
+        return (odom[0], odom[1], odom[2] + delta)
 
     def act(self, decision: Decision) -> ActResult:
         t0 = time.perf_counter()
