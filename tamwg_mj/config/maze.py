@@ -14,24 +14,13 @@ from typing import Literal
 
 from perception.colour import FOOD_COLOUR, POST_COLOURS
 from tamwg_mj.errors import ConfigError, require
-from tamwg_mj.maze import Maze, multiple_t, plus_maze, radial_maze, radial_platform, t_maze
-from tamwg_mj.maze import text_maze
+from tamwg_mj.config.maze_presets import PRESETS, ROBOT_RADIUS, build_maze
+from tamwg_mj.maze import Maze
 from tamwg_mj.maze.checks import check_places, check_reachable
 
-# The nominal robot footprint radius (m); a run config checks the maze against its own robot.
-ROBOT_RADIUS = 0.11
+# ROBOT_RADIUS: the nominal robot footprint (m); a run config checks the maze against its own.
 MAX_POSTS = 8
-MIN_LENGTH = 2 * ROBOT_RADIUS + 0.1   # shortest arm or base the robot turns round in (m)
 Preset = Literal["t", "plus", "multiple_t", "radial", "text"]
-# The keys each preset reads (beyond the common ones); any other preset key must keep its
-# default, so a key that would be ignored is refused instead.
-PRESET_KEYS: dict[str, tuple[str, ...]] = {
-    "t": ("base_length", "arm_length", "food_left", "food_right"),
-    "plus": ("arm_length",),
-    "multiple_t": ("base_length", "arm_length", "junctions"),
-    "radial": ("arm_length", "arms", "platform_radius"),
-    "text": ("layout", "place_names"),
-}
 
 
 def _finite(obj: object, *names: str) -> None:
@@ -105,13 +94,13 @@ class MazeConfig:
 
     def _check_preset_keys(self) -> None:
         defaults = MazeConfig.__dataclass_fields__
-        used = PRESET_KEYS[self.preset]
-        for name, keys in PRESET_KEYS.items():
-            for key in keys:
+        used = PRESETS[self.preset].keys
+        for spec in PRESETS.values():
+            for key in spec.keys:
                 f = defaults[key]
                 default = f.default_factory() if callable(f.default_factory) else f.default  # type: ignore[misc]
                 if key not in used and getattr(self, key) != default:
-                    users = [p for p, ks in PRESET_KEYS.items() if key in ks]
+                    users = [p for p, sp in PRESETS.items() if key in sp.keys]
                     raise ConfigError(key, f"applies to preset {' / '.join(users)} only, and "
                                       f"this maze is preset '{self.preset}': remove the key or "
                                       "change preset")
@@ -201,42 +190,6 @@ class MazeConfig:
                     f"({self.wall_height} m); use > {self.wall_height + 0.2:.2f} m")
 
 
-def _parse_names(pairs: tuple[str, ...]) -> dict[str, str]:
-    out: dict[str, str] = {}
-    for item in pairs:
-        letter, sep, name = item.partition("=")
-        if not sep or len(letter.strip()) != 1 or not name.strip():
-            raise ConfigError("place_names", f"{item!r}: expected \"X=name\" (one letter, "
-                              "a name)")
-        out[letter.strip()] = name.strip()
-    return out
-
-
 @lru_cache(maxsize=64)
 def _build(cfg: MazeConfig) -> Maze:
-    w = cfg.corridor_width
-    for key in PRESET_KEYS[cfg.preset]:
-        if key in ("base_length", "arm_length"):
-            require(getattr(cfg, key) >= MIN_LENGTH, key, f"{getattr(cfg, key)} m is shorter "
-                    f"than the robot needs ({MIN_LENGTH:.2f} m)")
-    if cfg.preset == "t":
-        return t_maze(w, cfg.base_length, cfg.arm_length)
-    if cfg.preset == "plus":
-        return plus_maze(w, cfg.arm_length)
-    if cfg.preset == "multiple_t":
-        require(1 <= cfg.junctions <= 8, "junctions", f"must be 1 to 8, got {cfg.junctions}")
-        require(cfg.arm_length >= 1.5 * w, "arm_length",
-                f"must leave room for the bend: use >= {1.5 * w:.2f} m")
-        return multiple_t(w, cfg.base_length, cfg.arm_length, cfg.junctions)
-    if cfg.preset == "radial":
-        smallest = radial_platform(w, cfg.wall_thickness)
-        a = cfg.platform_radius or smallest
-        require(a >= smallest - 1e-9, "platform_radius",
-                f"{a} m leaves no wall between neighbouring arms; use >= {smallest:.3f} m "
-                "(or 0 for the smallest)")
-        return radial_maze(w, cfg.arm_length, cfg.arms, a)
-    require(bool(cfg.layout.strip()), "layout", "preset 'text' needs a layout: rows of '#' "
-            "(wall), '.' (floor) and letters (places)")
-    return text_maze(cfg.layout, w, _parse_names(cfg.place_names),
-                     start=cfg.start if isinstance(cfg.start, str) and cfg.start else "S")
-
+    return build_maze(cfg)

@@ -86,7 +86,7 @@ def multiple_t(corridor_width: float, base_length: float, arm_length: float,
         cul = f"cul{k}"
         regions.append(Region(cul, "arm", _arm_box(x, jy, -lead, h, far)))
         places.append(Place(cul, "end", *rp(x - lead * (far - h), jy),
-                            heading_deg=0.0 if lead < 0 else 180.0, arm=cul))
+                            heading_deg=0.0 if lead > 0 else 180.0, arm=cul))
         links.append(Link(jname, cul, cul))
         if k == junctions:
             regions.append(Region("goal", "arm", _arm_box(x, jy, lead, h, far)))
