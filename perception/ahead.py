@@ -24,7 +24,7 @@ import numpy as np
 from perception.compass import N_DIRECTIONS
 
 LOOKAHEAD_M = 2.0      # how far along a direction the stretches are judged
-SAMPLE_M = 0.02        # spacing of the judged positions
+SAMPLE_M = 0.04        # spacing of the judged positions
 MARGIN_M = 0.02        # judged positions keep this much more than the body from the wall
 
 # (positions (K, 2) in the robot's snapped frame, band half-widths (8)) -> band clearances

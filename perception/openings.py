@@ -22,7 +22,6 @@ rays is not reported open (unknown is not free).
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,7 +29,7 @@ import numpy as np
 from perception.ahead import (Visible, direction_depths, direction_half_widths, scan_clearances,
                              stretches_along)
 from perception.compass import TURNS_DEG
-from perception.walls import AXES, densify
+from perception.walls import AXES, densify_views
 
 # A direction is open when a robot-wide band along it is free for at least this far: 0.9
 # corridor widths, so that in any corridor only its two ways are open (the sides and the
@@ -56,7 +55,7 @@ SPIKE_REL = 0.1             # its neighbours' median is a spike
 PARTIAL_FRACTION = 0.02     # more invalid rays than this flags the scan as partial
 FORWARD_REACH_DEG = 8.0     # rays this close to straight ahead give the forward range
 WALL_PAIR_MAX_M = 0.3       # neighbouring scan points this close may lie on one wall
-EXTEND_AHEAD_M = 0.0        # for the look ahead, walls are run on at occlusion edges this near
+AHEAD_FILL_M = 0.04         # spacing of the wall points the look ahead fills in
 
 
 @dataclass(frozen=True)
@@ -79,16 +78,26 @@ def clean_scan(ranges: np.ndarray, angles_deg: np.ndarray) -> tuple[np.ndarray, 
     a, r = a[order], r[order]
     r = np.where(np.isfinite(r) & (r > MIN_RANGE_M) & (r < MAX_RANGE_M), r, np.nan)
     k = MEDIAN_HALF_WINDOW
-    stack = np.stack([np.roll(r, s) for s in range(-k, k + 1)])
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)   # all-NaN windows stay NaN
-        med = np.nanmedian(stack, axis=0)
+    med = _nanmedian_rows(np.stack([np.roll(r, s) for s in range(-k, k + 1)]))
     # Readings near their neighbours' median keep their exact value (walls stay straight,
     # which densify() relies on); outliers (spikes) are dropped, not smoothed into walls.
     # Only short outliers: a long reading between short ones is a ray through a gap, and
     # far walls seen at a grazing angle change range fast from ray to ray.
     spike = med - r > SPIKE_ABS_M + SPIKE_REL * med
     return a, np.where(np.isnan(r) | spike, np.nan, r)
+
+
+def _nanmedian_rows(stack: np.ndarray) -> np.ndarray:
+    """``np.nanmedian(stack, axis=0)`` (NaN where a column is all NaN), without its per-call
+    overhead on a few short rows."""
+    s = np.sort(stack, axis=0)                      # NaN sort last
+    n = np.isfinite(stack).sum(axis=0)
+    cols = np.arange(stack.shape[1])
+    lo = s[np.maximum((n - 1) // 2, 0), cols]
+    hi = s[np.maximum(n // 2, 0), cols]
+    with np.errstate(invalid="ignore"):
+        med = np.where(n % 2 == 1, lo, (lo + hi) / 2)
+    return np.where(n > 0, med, np.nan)
 
 
 def axis_offset_deg(points: np.ndarray, weights: np.ndarray) -> float:
@@ -134,10 +143,16 @@ def refine_axis_offset(ranges: np.ndarray, angles_deg: np.ndarray, guess_deg: fl
     orientation as a compass would. Three neighbouring scan points that lie on one straight
     wall give its direction exactly; the estimate is the length-weighted median of those
     directions (walls run along multiples of 45 degrees). None when no wall is in view."""
-    angles, filt = clean_scan(np.asarray(ranges, dtype=float), np.asarray(angles_deg, dtype=float))
-    ok = np.isfinite(filt)
-    rad = np.radians(angles[ok])
-    pts = np.column_stack([filt[ok] * np.cos(rad), filt[ok] * np.sin(rad)])
+    r = np.asarray(ranges, dtype=float).ravel()
+    a = np.asarray(angles_deg, dtype=float).ravel()
+    if r.size != a.size or r.size < 3:
+        return None
+    order = np.argsort((a + 180.0) % 360.0 - 180.0)
+    a, r = a[order], r[order]
+    # No spike filter: a spike breaks the three points' line, so it is never used.
+    ok = np.isfinite(r) & (r > MIN_RANGE_M) & (r < MAX_RANGE_M)
+    rad = np.radians(a[ok])
+    pts = np.column_stack([r[ok] * np.cos(rad), r[ok] * np.sin(rad)])
     if len(pts) < 3:
         return None
     d1 = np.roll(pts, -1, axis=0) - pts              # point i -> i+1
@@ -217,7 +232,7 @@ def detect_openings(ranges: np.ndarray | None, angles_deg: np.ndarray | None,
     points = np.column_stack([filt[valid] * np.cos(rad), filt[valid] * np.sin(rad)])
     offset = axis_offset_deg(points, filt[valid]) if axis_offset is None else float(axis_offset)
     # Band tests against the walls rebuilt between the rays, not just the sparse points.
-    dense = densify(angles, filt, offset, wall_dirs_deg)
+    dense, seen = densify_views(angles, filt, offset, wall_dirs_deg, ahead_step_m=AHEAD_FILL_M)
     depths = direction_depths(depth)
     widths = direction_half_widths(half_width)
     turns, clear = [], []
@@ -232,16 +247,18 @@ def detect_openings(ranges: np.ndarray | None, angles_deg: np.ndarray | None,
     order = np.argsort(turns)
     turns_out = tuple(turns[i] for i in order)
     clear_out = tuple(clear[i] for i in order)
-    # Ahead, only near walls are run on into unseen sectors (perception.walls.densify).
-    seen = densify(angles, filt, offset, wall_dirs_deg, extend_within_m=EXTEND_AHEAD_M)
+    # Ahead (``seen``), walls are not run on into unseen sectors and a coarser fill is
+    # enough for bands a robot wide (perception.walls.densify_views).
     clearances = scan_clearances(seen, offset)
     # What was seen: every usable reading, the short ones the spike filter drops included
     # (a ray that stopped short saw no further, whatever stopped it).
     raw = r[np.argsort((a_in + 180.0) % 360.0 - 180.0)]
     visible = Visible(angles, np.where(np.isfinite(raw) & (raw > MIN_RANGE_M)
                                        & (raw < MAX_RANGE_M), raw, np.nan))
+    # The way back is judged only when it is the one way (the model turns back only then).
+    judged = [t for t in turns_out if t != 180.0] or list(turns_out)
     ahead = tuple(stretches_along(clearances, t, band_clearance(seen, math.radians(t - offset),
                                                                 half_width), half_width, depth,
-                                  visible=visible, offset_deg=offset)
+                                  visible=visible, offset_deg=offset) if t in judged else ()
                   for t in turns_out)
     return OpeningScan(turns_out, clear_out, _forward(angles, filt), offset, flags, ahead)

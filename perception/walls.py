@@ -30,14 +30,6 @@ DENSE_SPACING_DEG = 2.0  # fans denser than this are used as they are
 CORNER_REACH = 1.5       # a corner lies within this many ray gaps (at the range) of both points
 
 
-def _segment_points(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    n = int(math.ceil(float(np.hypot(*(b - a))) / FILL_STEP_M))
-    if n <= 1:
-        return np.empty((0, 2))
-    t = np.arange(1, n)[:, None] / n
-    return a[None, :] + t * (b - a)[None, :]
-
-
 AXES = (90.0, 0.0)       # x = const lines, then y = const lines: an axis-aligned maze
 
 
@@ -50,17 +42,27 @@ def _unit(direction_deg: float) -> tuple[float, float]:
     return (math.cos(t), math.sin(t))
 
 
-def _line_kind(p: np.ndarray, q: np.ndarray, dirs: tuple[float, ...]) -> float | None:
-    """The wall direction (deg) of a line through both p and q, or None."""
-    dx, dy = q[0] - p[0], q[1] - p[1]
-    for d in dirs:
-        ux, uy = _unit(d)
-        off = abs(dx * -uy + dy * ux) if d not in (0.0, 90.0) else (abs(dx) if d == 90.0 else abs(dy))
-        run = abs(dx * ux + dy * uy) if d not in (0.0, 90.0) else (abs(dy) if d == 90.0 else abs(dx))
-        # Also nearly parallel to the line: two close points either side of a corner are not.
-        if off <= LINE_TOL_M and off <= LINE_SLOPE * run:
-            return d
-    return None
+def _line_kinds(pts: np.ndarray, dirs: tuple[float, ...]) -> list[float | None]:
+    """For every pair of neighbouring points (i, i + 1): the wall direction (deg) of a line
+    through both (they lie close to one, and the pair runs along it: two close points either
+    side of a corner do not), or None."""
+    d = np.roll(pts, -1, axis=0) - pts
+    dx, dy = d[:, 0], d[:, 1]
+    kinds: list[float | None] = [None] * len(pts)
+    undecided = np.ones(len(pts), dtype=bool)
+    for k in dirs:
+        if k == 90.0:
+            off, run = np.abs(dx), np.abs(dy)
+        elif k == 0.0:
+            off, run = np.abs(dy), np.abs(dx)
+        else:
+            ux, uy = _unit(k)
+            off, run = np.abs(dx * -uy + dy * ux), np.abs(dx * ux + dy * uy)
+        hit = undecided & (off <= LINE_TOL_M) & (off <= LINE_SLOPE * run)
+        for i in np.flatnonzero(hit):
+            kinds[i] = k
+        undecided &= ~hit
+    return kinds
 
 
 def _corner(p: np.ndarray, kp: float, q: np.ndarray, kq: float) -> np.ndarray | None:
@@ -105,36 +107,42 @@ def _extend(p: np.ndarray, kind: float | None, ray: float, reach: float) -> np.n
 
 
 def densify(angles_deg: np.ndarray, ranges: np.ndarray, offset_deg: float,
-            wall_dirs_deg: tuple[float, ...] = AXES, extend_within_m: float = math.inf
-            ) -> np.ndarray:
+            wall_dirs_deg: tuple[float, ...] = AXES) -> np.ndarray:
     """Scan points (robot frame, shape (N, 2)) plus the wall pieces filled between them.
 
     ``angles_deg`` sorted ascending; ``ranges`` NaN where invalid; ``offset_deg`` = robot
     heading minus the heading snapped to 45 degrees; ``wall_dirs_deg`` the walls' directions
-    (mod 180) in that snapped frame; ``extend_within_m``: walls end points nearer than this
-    are run on into the unseen sector at occlusion edges (all of them: the safe reading for
-    the openings at the robot's own place; a look far ahead would take a far wall seen at a
-    grazing angle, run on, for one across its path).
+    (mod 180) in that snapped frame. Walls are run on into the unseen sector at occlusion
+    edges: the safe reading for the openings at the robot's own place.
     """
+    return densify_views(angles_deg, ranges, offset_deg, wall_dirs_deg)[0]
+
+
+def densify_views(angles_deg: np.ndarray, ranges: np.ndarray, offset_deg: float,
+                  wall_dirs_deg: tuple[float, ...] = AXES, ahead_step_m: float = FILL_STEP_M
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """(``densify``'s points, the points for looking ahead): the second view does not run
+    walls on at occlusion edges (a far wall seen at a grazing angle, run on, would cross the
+    way ahead) and fills the walls ``ahead_step_m`` apart."""
     ok = np.isfinite(ranges)
     a = np.radians(angles_deg[ok] + offset_deg)          # snapped frame
     r = ranges[ok]
     pts = np.column_stack([r * np.cos(a), r * np.sin(a)])
     n = len(pts)
     if n < 4:
-        return _to_robot(pts, offset_deg)
+        return _to_robot(pts, offset_deg), _to_robot(pts, offset_deg)
     spacing = float(np.median(np.diff(np.sort(np.radians(angles_deg)))))
-    if spacing < math.radians(DENSE_SPACING_DEG):
-        return _to_robot(pts, offset_deg)     # dense fans leave no room for a hidden corner
-    kinds = [_line_kind(pts[i], pts[(i + 1) % n], wall_dirs_deg) for i in range(n)]  # pair (i, i+1)
-    extra = []
+    if spacing < math.radians(DENSE_SPACING_DEG):   # dense fans leave no room for a hidden corner
+        return _to_robot(pts, offset_deg), _to_robot(pts, offset_deg)
+    kinds = _line_kinds(pts, wall_dirs_deg)                  # of pair (i, i + 1)
+    walls, corners, runs_on = [], [], []            # segments to fill; corner points
     for i in range(n):
         j = (i + 1) % n
         gap = (a[j] - a[i]) % (2 * math.pi)
         if gap > MAX_GAP_FACTOR * spacing:
             continue
         if kinds[i] is not None:
-            extra.append(_segment_points(pts[i], pts[j]))
+            walls.append((pts[i], pts[j]))
             continue
         before, after = kinds[i - 1], kinds[j]
         reach = CORNER_REACH * max(r[i], r[j]) * gap + LINE_TOL_M
@@ -143,23 +151,40 @@ def densify(angles_deg: np.ndarray, ranges: np.ndarray, offset_deg: float,
             corner = _corner(pts[i], before, pts[j], after)
         if corner is not None and _between(math.atan2(corner[1], corner[0]), a[i], a[j]) \
                 and max(np.hypot(*(corner - pts[i])), np.hypot(*(corner - pts[j]))) <= reach:
-            extra += [_segment_points(pts[i], corner), corner[None, :],
-                      _segment_points(corner, pts[j])]
+            walls += [(pts[i], corner), (corner, pts[j])]
+            corners.append(corner)
             continue
         # An occlusion edge: the nearer wall ends somewhere in the unseen sector. Unknown is
         # not free: extend it up to the other ray, which passed its end.
         if abs(r[i] - r[j]) < DEPTH_JUMP_M:
             continue
         near, kind, ray = (i, before, a[j]) if r[i] < r[j] else (j, after, a[i])
-        if r[near] > extend_within_m:
-            continue
         turn = math.remainder(ray - a[near], 2 * math.pi)
         end = _extend(pts[near], kind, a[near] + EXTEND_FRACTION * turn, reach)
         if end is not None:
-            extra += [_segment_points(pts[near], end), end[None, :]]
-    if extra:
-        pts = np.concatenate([pts, *extra])
-    return _to_robot(pts, offset_deg)
+            runs_on.append((pts[near], end))
+    dense = np.concatenate([pts, _fill(walls + runs_on, FILL_STEP_M),
+                            np.asarray(corners + [e for _, e in runs_on]).reshape(-1, 2)])
+    ahead = np.concatenate([pts, _fill(walls, ahead_step_m),
+                            np.asarray(corners).reshape(-1, 2)])
+    return _to_robot(dense, offset_deg), _to_robot(ahead, offset_deg)
+
+
+def _fill(segments: list, step: float) -> np.ndarray:
+    """Points ``step`` apart along each segment, its end points excluded (vectorised
+    ``_segment_points``)."""
+    if not segments:
+        return np.empty((0, 2))
+    a = np.array([s[0] for s in segments], dtype=float)
+    b = np.array([s[1] for s in segments], dtype=float)
+    n = np.ceil(np.hypot(*(b - a).T) / step).astype(int)
+    per = np.maximum(n - 1, 0)
+    if per.sum() == 0:
+        return np.empty((0, 2))
+    idx = np.repeat(np.arange(len(segments)), per)
+    first = np.concatenate([[0], np.cumsum(per)[:-1]])
+    t = ((np.arange(per.sum()) - first[idx] + 1) / n[idx])[:, None]
+    return a[idx] + t * (b - a)[idx]
 
 
 def _to_robot(pts: np.ndarray, offset_deg: float) -> np.ndarray:

@@ -40,9 +40,9 @@ class TimedWorld:
         self.model_s = 0.0
         self._sensed_at: float | None = None
 
-    def start_trial(self, *, food_arm: str | None, start_pose: tuple[float, float, float],
-                    trial: int) -> None:
-        self.inner.start_trial(food_arm=food_arm, start_pose=start_pose, trial=trial)
+    def start_trial(self, *, food_xy: tuple[float, float] | None,
+                    start_pose: tuple[float, float, float], trial: int) -> None:
+        self.inner.start_trial(food_xy=food_xy, start_pose=start_pose, trial=trial)
 
     def sense(self) -> Sensed:
         s = self.inner.sense()

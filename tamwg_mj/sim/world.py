@@ -142,23 +142,35 @@ class World:
         ctrl = self.data.ctrl
         ctrl[self._act[0]] = min(w, max(-w, left_wheel_speed / self.robot.wheel_radius))
         ctrl[self._act[1]] = min(w, max(-w, right_wheel_speed / self.robot.wheel_radius))
-        noise = math.radians(self.robot.gyro_noise_dps) * self.rng.standard_normal(n)
-        m, d, qvel, dt = self.model, self.data, self.data.qvel, self._dt
-        odom = self._odom
+        noise = (math.radians(self.robot.gyro_noise_dps) * self.rng.standard_normal(n)).tolist()
+        m, d, q, qvel, dt = self.model, self.data, self.data.qpos, self.data.qvel, self._dt
+        ie0, ie1, g, bias = self._enc[0], self._enc[1], self._gyro, self._gyro_bias
+        ticks = self.robot.encoder_ticks_per_rev
+        tick = 2 * math.pi / ticks if ticks else 0.0
+        r0, r1 = float(self._odo_radius[0]), float(self._odo_radius[1])
+        e0, e1 = self._enc_prev
+        x, y, th = self._odom
+        rate = self._gyro_last
+        # The encoders and the gyro read straight from the state (what _read_encoders and
+        # the gyro sensor report), inlined: this loop runs at the physics rate.
         for k in range(n):
             mujoco.mj_step(m, d)
-            enc = self._read_encoders()
-            dl = (enc[0] - self._enc_prev[0]) * self._odo_radius[0]
-            dr = (enc[1] - self._enc_prev[1]) * self._odo_radius[1]
-            self._enc_prev = enc
-            rate = qvel[self._gyro] + self._gyro_bias + noise[k]
+            left, right = float(q[ie0]), float(q[ie1])
+            if ticks:
+                left, right = round(left / tick) * tick, round(right / tick) * tick
+            dl = (left - e0) * r0
+            dr = (right - e1) * r1
+            e0, e1 = left, right
+            rate = float(qvel[g]) + bias + noise[k]
             dth = rate * dt
             ds = (dl + dr) / 2
-            mid = odom[2] + dth / 2
-            odom[0] += ds * math.cos(mid)
-            odom[1] += ds * math.sin(mid)
-            odom[2] += dth
-        self._gyro_last = rate if n else self._gyro_last
+            mid = th + dth / 2
+            x += ds * math.cos(mid)
+            y += ds * math.sin(mid)
+            th += dth
+        self._enc_prev = (e0, e1)
+        self._odom = [x, y, th]
+        self._gyro_last = rate
 
     def correct_heading(self, delta_deg: float) -> None:
         """Shift the odometric heading by ``delta_deg`` (a correction from another sense)."""
