@@ -32,6 +32,7 @@ MARGIN_M = 0.02        # judged positions keep this much more than the body from
 # the snapped heading).
 Clearances = Callable[[np.ndarray, np.ndarray], np.ndarray]
 VIEW_MARGIN_M = 0.02   # a point counts as seen when the ray towards it ran this much beyond it
+KNOWN_MARGIN_M = 0.05  # a direction open by this much more than its depth, unseen, is unknown
 
 
 class Visible:
@@ -64,6 +65,7 @@ class Stretch:
     end_m: float
     open_mask: int         # bit k: the direction k x 45 degrees (snapped frame) is open
     bounded: bool          # its end was seen (a change, or the wall ahead); False: cut off
+    known: bool = True     # every direction closed there was seen closed (none only unseen)
 
     @property
     def length_m(self) -> float:
@@ -148,10 +150,17 @@ def stretches_along(clearances: Clearances, turn_deg: float, free_m: float, body
     positions = s[:, None] * u[None, :]
     k = round(turn_deg / 45.0) % N_DIRECTIONS
     depths = direction_depths(depth, k)
-    clear = clearances(positions, direction_half_widths(body_m, k))
+    walls = clearances(positions, direction_half_widths(body_m, k))
+    m = masks(walls, depths)
+    known = np.ones(len(s), dtype=bool)
     if visible is not None:
-        clear = np.minimum(clear, seen_clearances(positions, visible, offset_deg, depths))
-    m = masks(clear, depths)
+        seen = masks(np.minimum(walls, seen_clearances(positions, visible, offset_deg, depths)),
+                     depths)
+        # Unknown: open by the walls with room to spare, but not seen (a wall right at the
+        # depth hides the band's end behind itself: that is closed, not unknown).
+        clearly_open = masks(walls, depths + KNOWN_MARGIN_M)
+        known = (clearly_open & ~seen) == 0
+        m = seen
     out = []
     begin = 0
     for i in range(1, len(s) + 1):
@@ -159,7 +168,8 @@ def stretches_along(clearances: Clearances, turn_deg: float, free_m: float, body
             end = float(s[i - 1]) if i == len(s) else float((s[i - 1] + s[i]) / 2)
             last = i == len(s)
             start = float(s[begin]) if begin == 0 else float((s[begin - 1] + s[begin]) / 2)
-            out.append(Stretch(start, end, int(m[begin]), bounded=(not last) or wall_limited))
+            out.append(Stretch(start, end, int(m[begin]), bounded=(not last) or wall_limited,
+                               known=bool(known[begin:i].all())))
             begin = i
     return tuple(out)
 

@@ -69,9 +69,11 @@ def settle(step_m: float, stretches: Sequence[Stretch], turn_deg: float) -> floa
 
     def settled(s: Stretch) -> bool:
         """Long enough, and open only along the move: a corridor, or the dead end at the
-        wall ahead (a stretch with nothing open ahead that is not the last is the thin band
-        before a junction whose sides do not show yet), where a move may end."""
-        dead_end_ok = bool(s.open_mask & ahead_bit) or (s is stretches[-1] and s.bounded)
+        wall ahead, seen closed all round (a stretch with nothing open ahead that is not the
+        last, or whose sides were not seen, is the thin band before a junction or a bend
+        whose way on does not show yet), where a move may end."""
+        dead_end_ok = bool(s.open_mask & ahead_bit) or (s is stretches[-1] and s.bounded
+                                                         and s.known)
         return s.length_m >= MIN_PLACE_M and _is_subset(s.open_mask, along) and dead_end_ok
 
     place = decision_place(stretches, turn_deg)
@@ -91,8 +93,8 @@ def settle(step_m: float, stretches: Sequence[Stretch], turn_deg: float) -> floa
         if landing.end_m <= start + 1e-9 and settled(landing):
             return step_m                          # a corridor before it
         return (start + end) / 2                   # past it, or on its approach
-    if settled(landing) or landing is stretches[-1]:
-        return step_m
+    if settled(landing) or (landing is stretches[-1] and landing.known):
+        return step_m                              # a corridor, or short of the wall ahead
     nxt = next((s for s in stretches[1:] if settled(s) and s.start_m > step_m), None)
     if nxt is not None:
         return min(nxt.start_m + MIN_PLACE_M, nxt.middle_m)
