@@ -45,3 +45,16 @@ def test_drive_writes_views(tmp_path):
     for tag in ("start", "junction", "arm_end"):
         img = cv2.imread(str(tmp_path / f"views_{tag}.png"))
         assert img.shape == (120, 3 * 160, 3)
+
+
+def test_route_through_a_radial_maze_and_a_bad_route(tmp_path, capsys):
+    from tamwg_mj.commands.drive import route_places
+    from tamwg_mj.config.loader import build
+
+    radial = build(MazeConfig, {"preset": "radial", "posts": [{"x": 9.0, "y": 9.0}]})
+    assert route_places(radial, "northeast") == ["south", "centre", "northeast"]
+    cmds = legs(radial, "northeast")
+    assert {round(h) for _, h, _ in cmds} == {90, 45}
+    assert main(["drive", "--route", "up", "--out", str(tmp_path), "--no-images"]) == 2
+    err = capsys.readouterr().err
+    assert "not an arm end" in err and "left" in err and "Traceback" not in err

@@ -237,3 +237,34 @@ def test_phase_alias_until_both_arms():
     with pytest.raises(ConfigError, match="old name"):
         build(RunConfig, {"phase": [{"name": "h", "trials": 3, "until_both_arms": True,
                                      "until_all_arms": False}]})
+
+
+@pytest.mark.render
+def test_eight_posts_in_eight_colours_are_told_apart():
+    """The palette's colours render with their own hue and the detectors find each post."""
+    from perception.compass import wrap_deg
+    from perception.pipeline import perceive
+    from tamwg_mj.config.robot import RobotConfig
+    from tamwg_mj.sim.world import World
+    from tamwg_mj.worlds.physics import scene_spec
+
+    colours = ["red", "orange", "yellow", "cyan", "azure", "blue", "violet", "magenta"]
+    spots = [(-2.3, 3.4), (-0.9, 3.6), (0.9, 3.6), (2.3, 3.4), (2.3, 1.1), (0.9, 0.6),
+             (-0.9, 0.6), (-2.3, 1.1)]
+    posts = [{"name": f"{c}_post", "x": x, "y": y, "colour": c} for c, (x, y) in zip(colours, spots)]
+    maze = build(MazeConfig, {"posts": posts})
+    robot = RobotConfig()
+    pose = (0.0, 2.25, 90.0)
+    with World(maze, robot) as world:
+        world.place(pose)
+        obs = world.observe(render=True)
+    p = perceive(obs.images, obs.cameras, obs.ranges, obs.range_angles_deg,
+                 scene_spec(maze, robot), axis_offset_deg=0.0)
+    for post in maze.posts:
+        true = wrap_deg(math.degrees(math.atan2(post.y - pose[1], post.x - pose[0])) - pose[2])
+        if abs(true) > 150:            # in or near the 40-degree blind spot behind
+            continue
+        seen = p.landmark(post.colour)
+        assert seen is not None, post.colour
+        assert abs(wrap_deg(seen.bearing_deg - true)) < 2.0, post.colour
+    assert {s.name for s in p.landmarks} <= set(colours)

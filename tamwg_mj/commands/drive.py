@@ -182,6 +182,7 @@ def run(args: argparse.Namespace) -> int:
 
     cfg = load_run_config(args.config)
     maze, robot, controller = cfg.maze, cfg.robot, cfg.controller
+    route_places(maze, args.route)           # an unknown place: one line, before any work
     if args.no_images and "mujoco" not in sys.modules:
         os.environ["MUJOCO_GL"] = "disable"  # no GL libraries needed at all
     try:
