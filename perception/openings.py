@@ -55,6 +55,8 @@ SPIKE_REL = 0.1             # its neighbours' median is a spike
 PARTIAL_FRACTION = 0.02     # more invalid rays than this flags the scan as partial
 FORWARD_REACH_DEG = 8.0     # rays this close to straight ahead give the forward range
 WALL_PAIR_MAX_M = 0.3       # neighbouring scan points this close may lie on one wall
+COMPASS_AGREE_DEG = 0.3     # wall pieces within this of their median agree ...
+COMPASS_MIN_AGREE = 6       # ... and this many must, for the walls to give a heading
 AHEAD_FILL_M = 0.04         # spacing of the wall points the look ahead fills in
 
 
@@ -142,7 +144,8 @@ def refine_axis_offset(ranges: np.ndarray, angles_deg: np.ndarray, guess_deg: fl
     ``span_deg`` of a guess (odometry's): the walls, seen as lines, give the robot's
     orientation as a compass would. Three neighbouring scan points that lie on one straight
     wall give its direction exactly; the estimate is the length-weighted median of those
-    directions (walls run along multiples of 45 degrees). None when no wall is in view."""
+    directions (walls run along multiples of 45 degrees). None when too few wall pieces are in
+    view, or they do not agree (noisy ranges)."""
     r = np.asarray(ranges, dtype=float).ravel()
     a = np.asarray(angles_deg, dtype=float).ravel()
     if r.size != a.size or r.size < 3:
@@ -175,6 +178,9 @@ def refine_axis_offset(ranges: np.ndarray, angles_deg: np.ndarray, guess_deg: fl
     w = l1[use][keep][order]
     cum = np.cumsum(w)
     median = float(dev[keep][order][int(np.searchsorted(cum, cum[-1] / 2))])
+    # Trust it only when several walls' pieces agree (noisy ranges break that: no reading).
+    if np.count_nonzero(np.abs(dev[keep] - median) <= COMPASS_AGREE_DEG) < COMPASS_MIN_AGREE:
+        return None
     return float((guess_deg + median + 22.5) % 45.0 - 22.5)
 
 
