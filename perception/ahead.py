@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from perception.compass import N_DIRECTIONS
+from perception.compass import N_DIRECTIONS, turn_index
 
 LOOKAHEAD_M = 2.0      # how far along a direction the stretches are judged
 SAMPLE_M = 0.04        # spacing of the judged positions
@@ -148,7 +148,7 @@ def stretches_along(clearances: Clearances, turn_deg: float, free_m: float, body
         return ()
     u = np.array([math.cos(math.radians(turn_deg)), math.sin(math.radians(turn_deg))])
     positions = s[:, None] * u[None, :]
-    k = round(turn_deg / 45.0) % N_DIRECTIONS
+    k = turn_index(turn_deg)
     depths = direction_depths(depth, k)
     walls = clearances(positions, direction_half_widths(body_m, k))
     m = masks(walls, depths)

@@ -37,6 +37,11 @@ def snap_turn(turn_deg: float) -> int:
     return 180 if t == -180 else t
 
 
+def turn_index(turn_deg: float) -> int:
+    """The relative direction k (0..7, k x 45 degrees counter-clockwise) nearest a turn."""
+    return int(round(turn_deg / STEP_DEG)) % N_DIRECTIONS
+
+
 def heading_index(heading_deg: float) -> int:
     """The nearest of the eight absolute directions (0 = east)."""
     return int(round(heading_deg / STEP_DEG)) % N_DIRECTIONS

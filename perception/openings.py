@@ -28,7 +28,7 @@ import numpy as np
 
 from perception.ahead import (Visible, direction_depths, direction_half_widths, scan_clearances,
                              stretches_along)
-from perception.compass import TURNS_DEG
+from perception.compass import TURNS_DEG, turn_index
 from perception.walls import AXES, densify_views
 
 # A direction is open when a robot-wide band along it is free for at least this far: 0.9
@@ -246,8 +246,9 @@ def detect_openings(ranges: np.ndarray | None, angles_deg: np.ndarray | None,
         direction = turn - offset
         if not _sector_valid(angles, valid, direction):
             continue
-        c = band_clearance(dense, math.radians(direction), widths[round(turn / 45.0) % 8])
-        if c >= depths[round(turn / 45.0) % 8]:
+        k = turn_index(turn)
+        c = band_clearance(dense, math.radians(direction), widths[k])
+        if c >= depths[k]:
             turns.append(180.0 if turn == -180.0 else float(turn))
             clear.append(c)
     order = np.argsort(turns)

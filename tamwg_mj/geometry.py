@@ -12,7 +12,7 @@ import math
 import numpy as np
 
 from perception.ahead import Visible, direction_depths, direction_half_widths, stretches_along
-from perception.compass import TURNS_DEG, snapped_heading, wrap_deg
+from perception.compass import TURNS_DEG, snapped_heading, turn_index, wrap_deg
 from perception.openings import opening_depth
 from perception.percept import FoodSighting, LandmarkSighting, Percept
 from tamwg_mj.config.maze import ROBOT_RADIUS, MazeConfig
@@ -34,13 +34,13 @@ def ideal_openings(maze: MazeConfig, x: float, y: float, heading_deg: float,
                    ) -> tuple[tuple[float, ...], tuple[float, ...]]:
     """The exact affordances at a pose: (turns in degrees, clearance along each, metres)."""
     segs = maze_segments(maze) if segments is None else segments
-    widths = direction_half_widths(half_width)[[round(t / 45.0) % 8 for t in TURNS_DEG]]
+    widths = direction_half_widths(half_width)[[turn_index(t) for t in TURNS_DEG]]
     clearances = band_clearances(segs, x, y, np.radians(heading_deg + np.array(TURNS_DEG)),
                                  widths)
     depths = direction_depths(opening_depth(maze.corridor_width))
     turns, clear = [], []
     for turn, c in zip(TURNS_DEG, clearances):
-        if c >= depths[round(turn / 45.0) % 8]:
+        if c >= depths[turn_index(turn)]:
             turns.append(180.0 if turn == -180.0 else turn)
             clear.append(float(c))
     order = np.argsort(turns)

@@ -268,3 +268,35 @@ def test_eight_posts_in_eight_colours_are_told_apart():
         assert seen is not None, post.colour
         assert abs(wrap_deg(seen.bearing_deg - true)) < 2.0, post.colour
     assert {s.name for s in p.landmarks} <= set(colours)
+
+
+@pytest.mark.parametrize("n_posts", [1, 8])
+def test_the_landmark_schemas_size_themselves_to_the_posts(n_posts):
+    from tamwg_mj.runner.experiment import build_agent, make_world
+    from tamwg_mj.runner.trial import run_trial
+
+    colours = ["red", "orange", "yellow", "cyan", "azure", "blue", "violet", "magenta"]
+    posts = [{"name": c, "x": -3.0 + 0.8 * k, "y": 4.0, "colour": c}
+             for k, c in enumerate(colours[:n_posts])]
+    cfg = build(RunConfig, {"world": "kinematic", "maze": {"posts": posts},
+                            "phase": [{"name": "h", "trials": 1}]})
+    agent = build_agent(cfg)
+    assert len(agent.LandmarksFDL) == n_posts and agent.LandmarksL.n_in == 400 * n_posts
+    seen = []
+    run_trial(make_world(cfg), agent, cfg.maze, cfg.phase[0], TrialConfig(), phase_trial=1,
+              trial=1, start="base", on_step=lambda s, d, a: seen.append(d.diagnostics["lPS"]))
+    assert seen[0].shape == (n_posts, 160) and seen[0].any()
+
+
+@pytest.mark.render
+@pytest.mark.parametrize("name", CASES)
+def test_every_preset_renders(name):
+    from tamwg_mj.sim.world import World
+
+    maze = maze_of(name)
+    with World(maze, RunConfig(maze=maze, phase=(PhaseConfig("h", 1),)).robot) as world:
+        images = world.observe(render=True).images
+        top = world.render_overview(160, 160)
+    assert set(images) == {"cam_front", "cam_left", "cam_right"}
+    assert all(img.std() > 5 for img in images.values())      # walls and floor, not blank
+    assert top.std() > 5

@@ -11,6 +11,7 @@ from collections.abc import Iterable
 
 import numpy as np
 
+from perception.compass import turn_index
 from tamwg_mj.errors import ConfigError
 from tamwg_mj.maze.layout import Maze
 from tamwg_mj.maze.polygons import inside_closed
@@ -98,7 +99,7 @@ def corridor_stretch_m(maze: Maze, a: str, b: str, half_width: float, depths: np
     if length < 1e-9:
         return 0.0
     ux, uy = (pb.x - pa.x) / length, (pb.y - pa.y) / length
-    along = round(math.degrees(math.atan2(uy, ux)) / 45.0) % 8
+    along = turn_index(math.degrees(math.atan2(uy, ux)))
     corridor = (1 << along) | (1 << ((along + 4) % 8))
     best = run = 0.0
     for s in np.arange(0.0, length + 1e-9, SAMPLE_STEP_M):

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from perception.compass import turn_index
 from tamwg_mj.maze.polygons import Polygon, inside_closed, point_segment_distance, union_walls
 
 PLACE_KINDS = ("end", "junction", "platform", "bend")
@@ -153,7 +154,7 @@ class Maze:
         found = set()
         for x0, y0, x1, y1 in self.walls:
             d = math.degrees(math.atan2(y1 - y0, x1 - x0)) % 180.0
-            found.add(float(round(d / 45.0) * 45 % 180))
+            found.add(float(turn_index(d) * 45 % 180))
         return tuple(d for d in (90.0, 0.0, 45.0, 135.0) if d in found)
 
     @property

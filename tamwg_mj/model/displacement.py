@@ -27,6 +27,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from perception.ahead import Stretch
+from perception.compass import turn_index
 
 MIN_DECISION_M = 0.05
 MIN_PLACE_M = 0.2
@@ -42,7 +43,7 @@ def decision_place(stretches: Sequence[Stretch], turn_deg: float) -> tuple[float
     the snapped frame the masks are in), or None."""
     if not stretches:
         return None
-    k = round(turn_deg / 45.0)
+    k = turn_index(turn_deg)
     sides = (1 << ((k + 2) % 8)) | (1 << ((k - 2) % 8))
     new = sides & ~stretches[0].open_mask
     if not new:
@@ -63,7 +64,7 @@ def settle(step_m: float, stretches: Sequence[Stretch], turn_deg: float) -> floa
     """Where a move of ``step_m`` in direction ``turn_deg`` along the stretches should end."""
     if not stretches:
         return step_m
-    k = round(turn_deg / 45.0)
+    k = turn_index(turn_deg)
     ahead_bit = 1 << (k % 8)
     along = ahead_bit | (1 << ((k + 4) % 8))
 
