@@ -114,9 +114,6 @@ class Maze:
                 seen.append(r.name)
         return tuple(seen)
 
-    def end_of_arm(self, arm: str) -> Place | None:
-        return next((p for p in self.ends if p.arm == arm), None)
-
     # --- where is a point --------------------------------------------------------------------
     def region_at(self, x: float, y: float) -> Region | None:
         """The first region containing (x, y) (edges included), or None outside the maze."""

@@ -191,8 +191,3 @@ def point_segment_distance(segments: np.ndarray, x: float, y: float) -> np.ndarr
     t = np.clip(((x - x0) * dx + (y - y0) * dy) / length2, 0.0, 1.0)
     return np.hypot(x0 + t * dx - x, y0 + t * dy - y)
 
-
-def polygon_area(poly: Polygon) -> float:
-    n = len(poly)
-    return 0.5 * sum(_cross(poly[i][0], poly[i][1], poly[(i + 1) % n][0], poly[(i + 1) % n][1])
-                     for i in range(n))
