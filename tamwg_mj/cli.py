@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
+import signal
 import sys
 
 # Thread pools: numpy/opencv each load their own OpenBLAS and llvmpipe spawns render threads;
@@ -33,8 +34,18 @@ COMMANDS = [
 ]
 
 
+class Terminated(BaseException):
+    """SIGTERM: unwind like an interrupt, so a sweep stops its workers and files close."""
+
+
+def _on_sigterm(signum: int, frame: object) -> None:
+    raise Terminated
+
+
 def make_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    from tamwg_mj.commands.args import OneLineParser
+
+    parser = OneLineParser(
         prog="tamwg", description="TAM-WG rat navigation model on a MuJoCo wheeled robot.")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name in COMMANDS:
@@ -43,9 +54,12 @@ def make_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = make_parser()
-    args = parser.parse_args(argv)
     try:
+        signal.signal(signal.SIGTERM, _on_sigterm)
+    except ValueError:          # not the main thread (an embedding program): leave it
+        pass
+    try:
+        args = make_parser().parse_args(argv)
         return int(args.func(args) or 0)
     except UserError as exc:
         print(f"tamwg: error: {exc}", file=sys.stderr)
@@ -53,6 +67,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("tamwg: interrupted", file=sys.stderr)
         return 130
+    except Terminated:
+        print("tamwg: terminated", file=sys.stderr)
+        return 143
     except BrokenPipeError:
         # The reader went away (e.g. `tamwg config | head`): stop quietly, as Unix tools do.
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

@@ -177,7 +177,14 @@ def test_view_web_command_needs_no_display(tmp_path, monkeypatch):
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     cmd = view_command(path, web=True, port=9123)
     assert Path(cmd[0]).name.startswith("rerun") and cmd[1] == str(path)
-    assert cmd[2:] == ["--web-viewer", "--web-viewer-port", "9123"]
+    assert cmd[2:] == ["--web-viewer", "--web-viewer-port", "9123", "--bind", "127.0.0.1"]
+
+
+def test_view_refuses_a_file_that_is_not_a_recording(tmp_path):
+    path = tmp_path / "x.rrd"
+    path.write_text("<html>not a recording</html>")
+    with pytest.raises(UserError, match="not a rerun recording"):
+        view_command(path, web=True)
 
 
 def test_sim_time_stays_monotonic_when_a_world_restarts_its_clock(tmp_path):

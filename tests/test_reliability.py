@@ -13,6 +13,7 @@ import pytest
 
 from tamwg_mj.cli import main
 from tamwg_mj.config.run import load_run_config
+from tamwg_mj.runner.checkpoint import run_identity
 from tamwg_mj.runner.experiment import run_experiment
 
 VOLATILE = {"wall_time_s", "sim_per_wall"}
@@ -103,6 +104,7 @@ def test_resume_after_a_cut_off_trial_line(tmp_path):
     state = json.loads(runner.read_text())
     state["state"]["finished"] = False
     state["state"]["phase_index"], state["state"]["phase_trial"] = 2, 1
+    state["state"]["run_id"] = run_identity((run / "config.toml").read_text())
     runner.write_text(json.dumps(state))
     with (part / "trials.jsonl").open("a") as fh:
         fh.write(lines[n] + "\n")
@@ -123,7 +125,7 @@ def test_existing_run_folder_needs_force(tmp_path, capsys):
 
 @pytest.mark.parametrize("setup,needle", [
     (lambda d: None, "not a run folder"),
-    (lambda d: (d / "config.toml").write_text('world = "kinematic"\n'), "no checkpoint"),
+    (lambda d: (d / "config.toml").write_text('world = "kinematic\n'), "not valid TOML"),
 ])
 def test_resume_errors_are_one_line(tmp_path, capsys, setup, needle):
     d = tmp_path / "x"
@@ -172,9 +174,10 @@ def test_physics_run_interrupted_then_resumed_equals_uninterrupted(tmp_path):
 
 @pytest.mark.parametrize("damage,needle", [
     (lambda d: (d / _ckpt(d) / "model.npz").write_bytes(b"PK\x03\x04 truncated"), "unreadable"),
-    (lambda d: (d / "checkpoint.json").write_text('{"format_version": 1}'), "names no checkpoint"),
+    (lambda d: (d / "checkpoint.json").write_text('{"format_version": 2}'),
+     "not a checkpoint folder"),
     (lambda d: (d / "config.toml").write_text((d / "config.toml").read_text().replace(
-        "similarity = 0.8", "similarity = 0.75")), "other model parameters"),
+        "similarity = 0.8", "similarity = 0.75")), "belongs to another run"),
 ])
 def test_damaged_run_folders_give_one_line(tmp_path, capsys, damage, needle):
     out = tmp_path / "r"

@@ -14,6 +14,7 @@ import time
 from pathlib import Path
 
 from perception.compass import heading_vector
+from tamwg_mj.commands.args import count
 from tamwg_mj.commands.run import add_run_arguments, config_from_args
 from tamwg_mj.config.run import RunConfig
 from tamwg_mj.errors import UserError
@@ -27,7 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                        "print each stage's share of the wall time as JSON.")
     add_run_arguments(p)
     p.add_argument("--record", action="store_true", help="also record (to a temporary .rrd)")
-    p.add_argument("--model-steps", type=int, default=1400,
+    p.add_argument("--model-steps", type=count(1, 10_000_000), default=1400,
                    help="bare model steps to time, in 7 batches (default 1400)")
     p.set_defaults(func=main)
 

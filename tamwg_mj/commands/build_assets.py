@@ -7,6 +7,7 @@ from pathlib import Path
 
 from tamwg_mj.config.run import load_run_config
 from tamwg_mj.errors import UserError
+from tamwg_mj.files import atomic_write_bytes, check_target
 
 
 def default_out() -> Path:
@@ -22,6 +23,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--config", help="TOML file with [maze] / [robot] tables")
     p.add_argument("--out", type=Path, default=None,
                    help="output file (default: the package's assets/mjcf/tmaze.xml)")
+    p.add_argument("--force", action="store_true",
+                   help="overwrite --out even when it is not an MJCF file tamwg wrote")
     p.set_defaults(func=run)
 
 
@@ -48,9 +51,10 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as exc:  # a generator bug, not a user error: keep the message short
         raise UserError(f"generated MJCF does not compile: {str(exc).splitlines()[0]}") from None
     out = args.out or default_out()
+    check_target(out, "mjcf", args.force)
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(xml, encoding="utf-8")
+        atomic_write_bytes(out, xml.encode("utf-8"))
     except OSError as exc:
         raise UserError(f"cannot write '{out}': {exc.strerror}; pass a writable --out") from None
     print(f"wrote {out} ({len(xml)} bytes)")

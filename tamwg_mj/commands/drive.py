@@ -16,12 +16,16 @@ from pathlib import Path
 
 from collections import deque
 
+from tamwg_mj.commands.args import seed as seed_arg
 from tamwg_mj.config.maze import MazeConfig
 from tamwg_mj.config.run import load_run_config
 from tamwg_mj.errors import UserError
+from tamwg_mj.files import atomic_write_bytes, check_target, png_bytes
 
 STEP_M = 0.5          # longest single move, as the model's decisions are short hops
 REACH_TOL_M = 0.15    # "reached": final position within this of the food
+DRIVE_FILE = "drive.json"
+DRIVE_KIND = "tamwg-mj drive"
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -32,7 +36,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="the arm end to drive to (a T: left or right)")
     p.add_argument("--out", type=Path, required=True, help="output folder")
     p.add_argument("--config", help="TOML file with [maze] / [robot] / [controller] tables")
-    p.add_argument("--seed", type=int, default=0, help="seed of the sensor noise")
+    p.add_argument("--seed", type=seed_arg, default=0, help="seed of the sensor noise")
+    p.add_argument("--force", action="store_true",
+                   help="overwrite files in --out that tamwg did not write")
     p.add_argument("--no-images", action="store_true",
                    help="do not render (no GL needed); drive.json only")
     p.set_defaults(func=run)
@@ -107,25 +113,41 @@ class _Recorder:
         return self.world.observe(render, ranges)
 
 
-def _save_views(world, out: Path, tag: str, render_ms: list[float]) -> None:
-    import cv2
+def _save_views(world, out: Path, tag: str, render_ms: list[float], force: bool) -> None:
     import numpy as np
 
     t = time.perf_counter()
     images = world.render()
     render_ms.append((time.perf_counter() - t) * 1000)
     strip = np.concatenate([images[n] for n in ("cam_left", "cam_front", "cam_right")], axis=1)
-    if not cv2.imwrite(str(out / f"views_{tag}.png"), cv2.cvtColor(strip, cv2.COLOR_RGB2BGR)):
-        raise UserError(f"cannot write images to '{out}': check the folder is writable")
+    _write_png(out / f"views_{tag}.png", strip, force)
+
+
+def _write_png(path: Path, rgb, force: bool) -> None:
+    check_target(path, "png", force, what="picture")
+    atomic_write_bytes(path, png_bytes(rgb))
+
+
+def check_drive_out(out: Path, route_tags: list[str], images: bool, force: bool) -> None:
+    """Refuse, before driving, to overwrite files in ``out`` that tamwg did not write."""
+    if out.exists() and not out.is_dir():
+        raise UserError(f"--out '{out}' is not a folder: give a folder")
+    check_target(out / DRIVE_FILE, f"json:{DRIVE_KIND}", force, what="output")
+    if images:
+        for tag in ["start", "arm_end", *route_tags, "overview"]:
+            name = "overview.png" if tag == "overview" else f"views_{tag}.png"
+            check_target(out / name, "png", force, what="picture")
 
 
 def drive(maze, robot, controller, *, route: str, out: Path, seed: int = 0,
-          images: bool = True) -> dict:
+          images: bool = True, force: bool = False) -> dict:
     """Drive the route; return (and write) the drive.json record."""
     from controllers.executor import MotionExecutor
     from tamwg_mj.sim.world import World
 
     wall0 = time.perf_counter()
+    steps = legs(maze, route)
+    check_drive_out(out, [tag for tag, _, _ in steps if tag], images, force)
     out.mkdir(parents=True, exist_ok=True)
     render_ms: list[float] = []
     with World(maze, robot) as world:
@@ -134,22 +156,21 @@ def drive(maze, robot, controller, *, route: str, out: Path, seed: int = 0,
         rec = _Recorder(world)
         executor = MotionExecutor(rec, controller, wheel_base_m=robot.wheel_base)
         if images:
-            _save_views(world, out, "start", render_ms)
+            _save_views(world, out, "start", render_ms, force)
         results = []
-        for tag, heading, dist in legs(maze, route):
+        for tag, heading, dist in steps:
             results.append(executor.execute(heading, dist))
             if tag and images:
-                _save_views(world, out, tag, render_ms)
+                _save_views(world, out, tag, render_ms, force)
         if images:
-            import cv2
-            cv2.imwrite(str(out / "overview.png"),
-                        cv2.cvtColor(world.render_overview(), cv2.COLOR_RGB2BGR))
+            _write_png(out / "overview.png", world.render_overview(), force)
         obs = world.observe()
     goal = maze.food_xy(route)
     x, y, th = obs.true_pose
     ox, oy, _ = obs.odom_pose
     sim_s = obs.sim_time_s
     record = {
+        "kind": DRIVE_KIND,
         "route": route,
         "seed": seed,
         "reached": math.hypot(x - goal[0], y - goal[1]) <= REACH_TOL_M,
@@ -172,7 +193,7 @@ def drive(maze, robot, controller, *, route: str, out: Path, seed: int = 0,
                       "heading_error_deg": round(r.heading_error_deg, 3),
                       "sim_time_s": round(r.sim_time_s, 3), "reason": r.reason} for r in results],
     }
-    (out / "drive.json").write_text(json.dumps(record, indent=2) + "\n", encoding="utf-8")
+    atomic_write_bytes(out / DRIVE_FILE, (json.dumps(record, indent=2) + "\n").encode())
     return record
 
 
@@ -187,7 +208,7 @@ def run(args: argparse.Namespace) -> int:
         os.environ["MUJOCO_GL"] = "disable"  # no GL libraries needed at all
     try:
         record = drive(maze, robot, controller, route=args.route, out=args.out, seed=args.seed,
-                       images=not args.no_images)
+                       images=not args.no_images, force=args.force)
     except OSError as exc:
         raise UserError(f"cannot write to '{args.out}': {exc.strerror}") from None
     summary = {k: record[k] for k in ("reached", "final_pose", "goal", "path_length_m",

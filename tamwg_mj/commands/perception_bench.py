@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from perception.compass import axis_offset, snapped_heading, wrap_deg
+from tamwg_mj.commands.args import count, seed as seed_arg
 from tamwg_mj.config.maze import ROBOT_RADIUS, MazeConfig
 from tamwg_mj.config.run import load_run_config
 from tamwg_mj.errors import UserError
@@ -35,8 +36,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("perception-bench", help="score the detectors on rendered frames",
                        description="Render N random poses in the maze, run the detectors and "
                        "print their errors against the simulator's ground truth as JSON.")
-    p.add_argument("--poses", type=int, default=300, help="number of random poses (default 300)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the pose generator")
+    p.add_argument("--poses", type=count(1, 1_000_000), default=300, help="number of random poses (default 300)")
+    p.add_argument("--seed", type=seed_arg, default=0, help="seed of the pose generator")
     p.add_argument("--config", help="TOML file with [maze] / [robot] tables")
     p.set_defaults(func=main)
 

@@ -7,6 +7,7 @@ import json
 import sys
 from pathlib import Path
 
+from tamwg_mj.commands.args import seed as seed_arg
 from tamwg_mj.accel import check_backend
 from tamwg_mj.config.run import FDL_BACKENDS, RunConfig, load_run_config
 from tamwg_mj.errors import UserError
@@ -16,7 +17,7 @@ from tamwg_mj.runner.progress import Progress
 def add_run_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--config", type=Path, help="run config TOML (default: built-in defaults, "
                    "the same as configs/default.toml)")
-    p.add_argument("--seed", type=int, help="random seed (overrides the config)")
+    p.add_argument("--seed", type=seed_arg, help="random seed (overrides the config)")
     p.add_argument("--world", choices=("physics", "kinematic"),
                    help="physics: the MuJoCo robot (default); kinematic: the NSL-like reference")
     p.add_argument("--fdl-backend", choices=FDL_BACKENDS,
@@ -47,25 +48,9 @@ def config_from_args(args: argparse.Namespace) -> RunConfig:
     return cfg
 
 
-def prepare_out_dir(out: Path, force: bool) -> None:
-    """Refuse to overwrite a run folder without --force; check it is writable."""
-    if out.exists() and not out.is_dir():
-        raise UserError(f"output '{out}' exists and is not a folder: give another --out")
-    if out.is_dir() and any(out.iterdir()) and not force:
-        raise UserError(f"run folder '{out}' already holds a run: pass --force to overwrite "
-                        "it, or give another --out")
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        probe = out / ".write-test"
-        probe.write_text("")
-        probe.unlink()
-    except OSError as exc:
-        raise UserError(f"cannot write to run folder '{out}' ({exc.strerror}): "
-                        "give a writable --out") from None
-
-
 def main(args: argparse.Namespace) -> int:
     from tamwg_mj.runner.experiment import resume_config, run_experiment
+    from tamwg_mj.runner.runfolder import RunFolder
 
     if args.resume is not None:
         if args.config or args.seed is not None or args.world or args.fdl_backend or args.force:
@@ -74,33 +59,45 @@ def main(args: argparse.Namespace) -> int:
         if args.record is not None:
             raise UserError("--record cannot be combined with --resume (the recording would "
                             "hold only the resumed trials); record a fresh run instead")
-        cfg, args.out = resume_config(args.resume), args.resume
-        check_backend(cfg.fdl_backend)
+        if not args.resume.is_dir():
+            raise UserError(f"'{args.resume}' is not a run folder: give the --out folder of "
+                            "the run to resume")
+        args.out = args.resume
     else:
         cfg = config_from_args(args)
-        prepare_out_dir(args.out, args.force)
-    progress = None if args.quiet else Progress(cfg, sys.stderr)
-    recorder = None
-    if args.record is not None:
-        from tamwg_mj.recording.recorder import Recorder
-        recorder = Recorder(cfg, args.record)
-    try:
-        summary = run_experiment(
-            cfg, args.out,
-            on_trial=_chain(progress and progress.trial, recorder and recorder.trial),
-            on_step=recorder.step if recorder else None,
-            on_phase=_chain(progress and progress.phase, recorder and recorder.phase),
-            resume=args.resume is not None)
-    finally:
-        if progress:
-            progress.close()
-        if recorder:
-            recorder.close()
+    # The lock comes before any look into the folder: one writer per run folder.
+    with RunFolder(args.out) as folder:
+        if args.resume is not None:
+            cfg = resume_config(args.out)
+            check_backend(cfg.fdl_backend)
+        else:
+            folder.prepare_fresh(args.force)
+        summary = _run(args, cfg, folder, run_experiment)
     if summary.get("resumed_at_trial") == summary["totals"]["trials"]:
         print(f"tamwg: the run in '{args.out}' was already complete; summary.json rewritten",
               file=sys.stderr)
     print(json.dumps(_headline(summary), indent=2))
     return 0
+
+
+def _run(args: argparse.Namespace, cfg: RunConfig, folder, run_experiment) -> dict:
+    progress = None if args.quiet else Progress(cfg, sys.stderr)
+    recorder = None
+    if args.record is not None:
+        from tamwg_mj.recording.recorder import Recorder
+        recorder = Recorder(cfg, args.record, force=args.force)
+    try:
+        return run_experiment(
+            cfg, args.out,
+            on_trial=_chain(progress and progress.trial, recorder and recorder.trial),
+            on_step=recorder.step if recorder else None,
+            on_phase=_chain(progress and progress.phase, recorder and recorder.phase),
+            resume=args.resume is not None, force=args.force, folder=folder)
+    finally:
+        if progress:
+            progress.close()
+        if recorder:
+            recorder.close()
 
 
 def _chain(*hooks):

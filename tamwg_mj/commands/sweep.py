@@ -4,18 +4,29 @@ from __future__ import annotations
 
 import argparse
 import json
-import shutil
+import os
+import re
 import sys
 import time
 from pathlib import Path
 from typing import Any
 
+from tamwg_mj.commands.args import count
 from tamwg_mj.accel import check_backend
-from tamwg_mj.commands.run import prepare_out_dir
 from tamwg_mj.config.run import FDL_BACKENDS, load_run_config
 from tamwg_mj.errors import UserError
+from tamwg_mj.files import atomic_write_bytes, check_target
+from tamwg_mj.runner.runfolder import TEMP_NAME, RunFolder
 
 AGGREGATE_FILE = "aggregate.json"
+FIGURES = ("learning_curves.png", "world_graph_habituation.png")
+_SEED_FOLDER = re.compile(r"^seed-\d{3,}$")
+
+
+def is_sweep_own(name: str) -> bool:
+    """Is ``name`` something a sweep writes into its folder?"""
+    return name == AGGREGATE_FILE or name in FIGURES or bool(_SEED_FOLDER.match(name)) or \
+        bool(TEMP_NAME.match(name))
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -24,7 +35,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                        "process, into DIR/seed-NNN/; then write DIR/aggregate.json (means "
                        "over seeds with 95%% intervals) and the figures.")
     p.add_argument("--seeds", required=True, help="seeds: A-B, N or a comma list (0-19)")
-    p.add_argument("--jobs", type=int, default=1, help="seeds run at once (default 1)")
+    p.add_argument("--jobs", type=count(1, 1024), default=1, help="seeds run at once (default 1)")
     p.add_argument("--out", type=Path, required=True, help="sweep folder")
     p.add_argument("--config", type=Path, help="run config TOML (default: built-in defaults)")
     p.add_argument("--world", choices=("physics", "kinematic"), help="overrides the config")
@@ -35,8 +46,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    from tamwg_mj.sweep.aggregate import aggregate, read_seed
-    from tamwg_mj.sweep.scheduler import SeedOutcome, parse_seeds, run_seeds
+    from tamwg_mj.sweep.scheduler import parse_seeds
 
     seeds = parse_seeds(args.seeds)
     if args.jobs < 1:
@@ -44,9 +54,34 @@ def main(args: argparse.Namespace) -> int:
     cfg = load_run_config(args.config, {"world": args.world,    # config errors before spawning
                                         "fdl_backend": args.fdl_backend})
     check_backend(cfg.fdl_backend)
-    prepare_out_dir(args.out, args.force)
-    if args.figures_to is not None:
-        prepare_out_dir(args.figures_to, force=True)    # writable, checked before any seed runs
+    if args.figures_to is not None and args.figures_to.resolve() == args.out.resolve():
+        raise UserError(f"--figures-to '{args.figures_to}' is the sweep folder itself, which "
+                        "holds the figures already: give another folder or drop it")
+    with RunFolder(args.out, own=is_sweep_own, what="sweep") as folder:
+        folder.prepare_fresh(args.force)
+        if args.figures_to is not None:            # checked before any seed runs
+            _check_figures_to(args.figures_to, args.force)
+        return _sweep(args, seeds, cfg)
+
+
+def _check_figures_to(folder: Path, force: bool) -> None:
+    if folder.exists() and not folder.is_dir():
+        raise UserError(f"--figures-to '{folder}' is not a folder: give a folder")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UserError(f"cannot make --figures-to '{folder}' ({exc.strerror}): give a "
+                        "writable folder") from None
+    if not os.access(folder, os.W_OK):
+        raise UserError(f"--figures-to '{folder}' is not writable: give a writable folder")
+    for name in FIGURES:
+        check_target(folder / name, "png", force, what="figure")
+
+
+def _sweep(args: argparse.Namespace, seeds: list[int], cfg: Any) -> int:
+    from tamwg_mj.sweep.aggregate import aggregate, read_seed
+    from tamwg_mj.sweep.scheduler import SeedOutcome, run_seeds
+
     wall0 = time.perf_counter()
     results, failed = [], []
 
@@ -73,7 +108,8 @@ def main(args: argparse.Namespace) -> int:
     agg["timing"] = {"jobs": args.jobs, "wall_time_s": round(time.perf_counter() - wall0, 3),
                      "seed_wall_time_s": {str(o.seed): round(o.wall_time_s, 3)
                                           for o in outcomes}}
-    (args.out / AGGREGATE_FILE).write_text(json.dumps(agg, indent=2, sort_keys=True) + "\n")
+    atomic_write_bytes(args.out / AGGREGATE_FILE,
+                       (json.dumps(agg, indent=2, sort_keys=True) + "\n").encode())
     if results:
         _figures(agg, cfg.maze, args.out, args.figures_to)
     print(json.dumps(_headline(agg), indent=2))
@@ -97,9 +133,8 @@ def _figures(agg: dict[str, Any], maze: Any, out: Path, copy_to: Path | None) ->
         paths.append(world_graph(first, maze, out / "world_graph_habituation.png", seed=seed,
                                  others=[g for _, g in graphs]))
     if copy_to is not None:
-        copy_to.mkdir(parents=True, exist_ok=True)
         for p in paths:
-            shutil.copy2(p, copy_to / p.name)
+            atomic_write_bytes(copy_to / p.name, p.read_bytes())
 
 
 def _brief(summary: dict[str, Any]) -> str:

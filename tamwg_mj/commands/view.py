@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from tamwg_mj.commands.args import bind_address, port_number
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("view", help="open a rerun recording (.rrd) in the viewer",
@@ -14,11 +16,15 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("file", type=Path, help="the .rrd recording")
     p.add_argument("--web", action="store_true",
                    help="serve the web viewer over HTTP instead of opening a window")
-    p.add_argument("--port", type=int, default=9090, help="web viewer port (with --web)")
+    p.add_argument("--port", type=port_number, default=9090,
+                   help="web viewer port (with --web)")
+    p.add_argument("--bind", default="127.0.0.1", type=bind_address,
+                   help="address the web viewer listens on (default 127.0.0.1: this machine "
+                   "only; 0.0.0.0 serves every network the machine is on)")
     p.set_defaults(func=main)
 
 
 def main(args: argparse.Namespace) -> int:
     from tamwg_mj.recording.viewer import open_viewer
 
-    return open_viewer(args.file, web=args.web, port=args.port)
+    return open_viewer(args.file, web=args.web, port=args.port, bind=args.bind)

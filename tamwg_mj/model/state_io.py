@@ -10,7 +10,6 @@ from __future__ import annotations
 import io
 import dataclasses
 import json
-import os
 import zipfile
 from pathlib import Path
 from typing import Any
@@ -18,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from tamwg_mj.errors import UserError
+from tamwg_mj.files import atomic_write_bytes
 from tamwg_mj.model.params import N_DIRECTIONS
 from tamwg_mj.model.world_graph import Arc, Node
 
@@ -27,21 +27,6 @@ FORMAT_VERSION = 2
 def _plain(params: Any) -> Any:
     """The parameters as JSON data (tuples as lists), as they are saved."""
     return json.loads(json.dumps(dataclasses.asdict(params)))
-
-
-def atomic_write_bytes(path: Path, data: bytes, *, durable: bool = False) -> None:
-    """Write ``data`` to ``path`` so that a reader sees the old file or the new, never half.
-
-    The rename is atomic, which is what a killed process needs; ``durable`` also syncs the
-    data to disk first, against power loss (it costs ~40 ms for a model checkpoint here).
-    """
-    tmp = path.with_name(f".{path.name}.tmp")
-    with open(tmp, "wb") as fh:
-        fh.write(data)
-        if durable:
-            fh.flush()
-            os.fsync(fh.fileno())
-    os.replace(tmp, path)
 
 
 def _graph_arrays(agent: Any) -> dict[str, np.ndarray]:
@@ -124,6 +109,9 @@ def read_saved(folder: str | Path) -> tuple[dict[str, np.ndarray], dict[str, Any
     except (ValueError, OSError, EOFError, KeyError, zipfile.BadZipFile) as exc:
         raise UserError(f"saved model in '{folder}' is unreadable ({type(exc).__name__}: {exc}); "
                         "it may be truncated: rerun the experiment") from None
+    if not isinstance(meta, dict):
+        raise UserError(f"saved model in '{folder}' is damaged (model.json holds no table): "
+                        "rerun the experiment")
     version = meta.get("format_version")
     if version != FORMAT_VERSION:
         raise UserError(f"saved model in '{folder}' has format version {version}; this tamwg-mj "

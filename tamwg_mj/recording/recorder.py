@@ -17,6 +17,7 @@ import rerun as rr
 
 from tamwg_mj.config.run import PhaseConfig, RunConfig
 from tamwg_mj.errors import UserError
+from tamwg_mj.files import check_target
 from tamwg_mj.model.agent import Decision, TamWgAgent
 from perception.compass import direction_to_heading
 from tamwg_mj.model.params import N_DIRECTIONS
@@ -32,13 +33,13 @@ JPEG_QUALITY = 80      # small files; the images are for looking at, not for mea
 FLUSH_ROWS = 64
 
 
-def _check_path(path: Path) -> None:
-    """Fail before the run starts, in one line, when the recording cannot be written."""
+def _check_path(path: Path, force: bool = False) -> None:
+    """Fail before the run starts, in one line, when the recording cannot be written (or
+    would overwrite a file that is not a recording, without ``force``)."""
     if path.suffix != ".rrd":
         raise UserError(f"recording '{path}' must end in .rrd (the viewer picks its loader "
                         "by extension): give e.g. --record run.rrd")
-    if path.is_dir():
-        raise UserError(f"recording '{path}' is a folder: give a file path ending in .rrd")
+    check_target(path, "rrd", force, what="recording")
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         with path.open("ab"):
@@ -60,10 +61,10 @@ def encode_jpeg(rgb: np.ndarray) -> bytes:
 class Recorder:
     """Writes one run to ``path``; pass ``step``, ``trial`` and ``phase`` to the runner."""
 
-    def __init__(self, cfg: RunConfig, path: Path) -> None:
+    def __init__(self, cfg: RunConfig, path: Path, *, force: bool = False) -> None:
         self.cfg = cfg
         self.path = Path(path)
-        _check_path(self.path)
+        _check_path(self.path, force)
         self.rec = rr.RecordingStream("tamwg-mj")
         # Wall-clock timelines would make two recordings of one seed differ for no use.
         self.rec.set_log_time_enabled(False)

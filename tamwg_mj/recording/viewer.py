@@ -17,6 +17,8 @@ from pathlib import Path
 from tamwg_mj.errors import UserError
 
 WEB_PORT = 9090
+WEB_BIND = "127.0.0.1"      # this machine only, unless the user asks for more
+RRD_MAGIC = b"RRF2"
 
 
 def rerun_version() -> str:
@@ -47,10 +49,19 @@ def viewer_executable() -> str:
     return found
 
 
-def view_command(path: Path, *, web: bool = False, port: int = WEB_PORT) -> list[str]:
+def view_command(path: Path, *, web: bool = False, port: int = WEB_PORT,
+                 bind: str = WEB_BIND) -> list[str]:
     """The command line that opens ``path``; raises UserError when it cannot work here."""
     if not path.is_file():
         raise UserError(f"recording '{path}' not found: give a .rrd written by "
+                        "`tamwg run --record FILE.rrd`")
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(len(RRD_MAGIC))
+    except OSError as exc:
+        raise UserError(f"cannot read recording '{path}' ({exc.strerror})") from None
+    if head != RRD_MAGIC:
+        raise UserError(f"'{path}' is not a rerun recording (.rrd): give a file written by "
                         "`tamwg run --record FILE.rrd`")
     if not web and not has_display():
         v = rerun_version()
@@ -61,10 +72,11 @@ def view_command(path: Path, *, web: bool = False, port: int = WEB_PORT) -> list
                         f"rerun-sdk=={v} && rerun {path.name}` (the viewer must be {v})")
     cmd = [viewer_executable(), str(path)]
     if web:
-        cmd += ["--web-viewer", "--web-viewer-port", str(port)]
+        cmd += ["--web-viewer", "--web-viewer-port", str(port), "--bind", bind]
     return cmd
 
 
-def open_viewer(path: Path, *, web: bool = False, port: int = WEB_PORT) -> int:
+def open_viewer(path: Path, *, web: bool = False, port: int = WEB_PORT,
+                bind: str = WEB_BIND) -> int:
     """Run the viewer until it is closed; returns its exit code."""
-    return subprocess.call(view_command(path, web=web, port=port))
+    return subprocess.call(view_command(path, web=web, port=port, bind=bind))

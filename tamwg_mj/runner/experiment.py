@@ -9,11 +9,13 @@ package versions) at the end.
 from __future__ import annotations
 
 import dataclasses
+import errno
 import json
+import math
 import os
 import time
 from pathlib import Path
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 
@@ -23,14 +25,18 @@ from tamwg_mj.config.loader import to_dict
 from tamwg_mj.config.run import PhaseConfig, RunConfig, load_run_config
 from tamwg_mj.errors import UserError
 from tamwg_mj.model.agent import TamWgAgent
-from tamwg_mj.model.state_io import atomic_write_bytes
-from tamwg_mj.runner.checkpoint import RunState, read_checkpoint, write_checkpoint
+from tamwg_mj.files import atomic_write_bytes
+from tamwg_mj.runner.checkpoint import (POINTER, RunState, has_checkpoint, read_checkpoint,
+                                        run_identity, write_checkpoint)
+from tamwg_mj.runner.runfolder import RunFolder
 from tamwg_mj.runner.summary import summarise
 from tamwg_mj.runner.trial import StepHook, TrialRecord, run_trial
 from tamwg_mj.worlds.base import TrialWorld
 
 TrialHook = Callable[[TrialRecord], None]
 CONFIG_FILE = "config.toml"
+# Writes that fail for want of space or a file-size limit: the run stops, resumable.
+DISK_FULL = (errno.ENOSPC, errno.EFBIG, errno.EDQUOT)
 TRIALS_FILE = "trials.jsonl"
 
 
@@ -46,19 +52,51 @@ def make_world(cfg: RunConfig) -> TrialWorld:
 def resume_config(run_dir: Path) -> RunConfig:
     """The config a run folder was started with."""
     path = run_dir / CONFIG_FILE
-    if not path.is_file():
+    if path.is_symlink() or not path.is_file():
         raise UserError(f"'{run_dir}' is not a run folder ({CONFIG_FILE} missing): give the "
                         "--out folder of the run to resume")
     return load_run_config(path)
 
 
+_RECORD_FIELDS = {f.name: f.type for f in dataclasses.fields(TrialRecord)}
+_JSON_TYPES = {"str": str, "int": int, "bool": bool, "float": (int, float),
+               "list[str]": list}
+
+
+def _record(line: str) -> TrialRecord | None:
+    """A trial record from one line of trials.jsonl, or None when the line is damaged."""
+    try:
+        data = json.loads(line)
+    except ValueError:
+        return None
+    if not isinstance(data, dict) or set(data) != set(_RECORD_FIELDS):
+        return None
+    for key, tp in _RECORD_FIELDS.items():
+        v = data[key]
+        if not isinstance(v, _JSON_TYPES[str(tp)]) or (
+                tp in ("int", "float") and isinstance(v, bool)):
+            return None
+    if not all(isinstance(a, str) for a in data["arms"]):
+        return None
+    return TrialRecord(**data)
+
+
 def _read_trials(path: Path, keep: int) -> list[TrialRecord]:
     """The first ``keep`` trial records of trials.jsonl (later lines are a cut-off trial)."""
-    lines = path.read_text().splitlines() if path.exists() else []
-    if len(lines) < keep:
-        raise UserError(f"'{path}' has {len(lines)} trials but the checkpoint counts {keep}: "
-                        "the run folder was changed by hand; start it again with --force")
-    return [TrialRecord(**json.loads(line)) for line in lines[:keep]]
+    try:
+        lines = path.read_bytes().decode("utf-8").splitlines() if path.exists() else []
+    except (OSError, UnicodeDecodeError):
+        lines = None
+    if lines is None or len(lines) < keep:
+        found = "is unreadable" if lines is None else f"has {len(lines)} trials"
+        raise UserError(f"'{path}' {found} but the checkpoint counts {keep}: the run folder "
+                        "was changed by hand; start it again with --force")
+    records = [_record(line) for line in lines[:keep]]
+    for i, rec in enumerate(records):
+        if rec is None or rec.trial != i + 1:
+            raise UserError(f"'{path}' line {i + 1} is not a trial record of this run: the run "
+                            "folder was changed by hand; start it again with --force")
+    return records  # type: ignore[return-value]
 
 
 def _line(rec: TrialRecord) -> str:
@@ -97,20 +135,65 @@ def arms_to_visit(cfg: RunConfig, phase: PhaseConfig) -> set[str]:
 def run_experiment(cfg: RunConfig, out_dir: Path, *, world: TrialWorld | None = None,
                    on_trial: TrialHook | None = None, on_step: StepHook | None = None,
                    on_phase: Callable[[str], None] | None = None,
-                   resume: bool = False) -> dict:
-    """Run the whole protocol (or the rest of it, with ``resume``); returns the summary."""
-    out_dir.mkdir(parents=True, exist_ok=True)
+                   resume: bool = False, force: bool = False,
+                   folder: RunFolder | None = None) -> dict:
+    """Run the whole protocol (or the rest of it, with ``resume``); returns the summary.
+
+    The run holds ``out_dir``'s lock throughout (``folder``: a RunFolder the caller has
+    already locked). A fresh run needs an empty folder, or ``force`` to clear the run files
+    in it; ``resume`` continues from the checkpoint, which must belong to ``cfg``.
+    """
+    if folder is None:
+        with RunFolder(out_dir) as own:
+            return run_experiment(cfg, out_dir, world=world, on_trial=on_trial,
+                                  on_step=on_step, on_phase=on_phase, resume=resume,
+                                  force=force, folder=own)
+    try:
+        return _run_locked(cfg, out_dir, folder, world, on_trial, on_step, on_phase, resume,
+                           force)
+    except OSError as exc:
+        if exc.errno in DISK_FULL:
+            raise UserError(f"cannot write to run folder '{out_dir}' ({exc.strerror}): the "
+                            "finished trials are kept; free space, then continue with tamwg "
+                            f"run --resume {out_dir}") from None
+        raise
+
+
+def _begin(cfg: RunConfig, out_dir: Path, folder: RunFolder, agent: TamWgAgent, resume: bool,
+           force: bool) -> tuple[RunState, list[TrialRecord]]:
+    """The run's state and its finished trials: from the checkpoint, or a fresh start."""
+    text = to_toml(cfg, "tamwg-mj run config")
+    run_id = run_identity(text)
+    trials_path = out_dir / TRIALS_FILE
+    if resume:
+        folder.refuse_links((CONFIG_FILE, TRIALS_FILE, POINTER))
+        folder.clean_temps()
+        saved = resume_config(out_dir)
+        if run_identity(to_toml(saved, "tamwg-mj run config")) != run_id:
+            raise UserError(f"the config given differs from '{out_dir / CONFIG_FILE}': resume "
+                            "with the run folder's own config")
+        if has_checkpoint(out_dir):
+            state = read_checkpoint(out_dir, agent, run_id)
+            records = _read_trials(trials_path, state.trials_done)
+        else:                       # killed before its first checkpoint: from the start
+            state, records = RunState(run_id=run_id), []
+        atomic_write_bytes(trials_path, "".join(_line(r) for r in records).encode(),
+                           durable=True)
+        return state, records
+    if not folder.prepared:
+        folder.prepare_fresh(force)
+    atomic_write_bytes(out_dir / CONFIG_FILE, text.encode(), durable=True)
+    atomic_write_bytes(trials_path, b"", durable=True)
+    return RunState(run_id=run_id), []
+
+
+def _run_locked(cfg: RunConfig, out_dir: Path, folder: RunFolder, world: TrialWorld | None,
+                on_trial: TrialHook | None, on_step: StepHook | None,
+                on_phase: Callable[[str], None] | None, resume: bool, force: bool) -> dict:
     wall0 = time.perf_counter()
     agent = build_agent(cfg)
     trials_path = out_dir / TRIALS_FILE
-    if resume:
-        state = read_checkpoint(out_dir, agent)
-        records = _read_trials(trials_path, state.trials_done)
-        atomic_write_bytes(trials_path, "".join(_line(r) for r in records).encode())
-    else:
-        state, records = RunState(), []
-        atomic_write_bytes(out_dir / CONFIG_FILE, to_toml(cfg, "tamwg-mj run config").encode())
-        trials_path.write_text("")
+    state, records = _begin(cfg, out_dir, folder, agent, resume, force)
     resumed_at = state.trials_done if resume else None
     # Wall time of the trials an earlier (killed) session ran, so totals cover the whole run.
     prior_wall = sum(r.wall_time_s for r in records)
@@ -156,6 +239,17 @@ def run_experiment(cfg: RunConfig, out_dir: Path, *, world: TrialWorld | None = 
     summary = summarise(records, cfg, state.phase_nodes,
                         wall_time_s=prior_wall + time.perf_counter() - wall0, config=to_dict(cfg))
     summary["resumed_at_trial"] = resumed_at
-    atomic_write_bytes(out_dir / "summary.json",
-                       (json.dumps(summary, indent=2, sort_keys=True) + "\n").encode())
+    atomic_write_bytes(out_dir / "summary.json", (json.dumps(
+        finite_json(summary), indent=2, sort_keys=True, allow_nan=False) + "\n").encode())
     return summary
+
+
+def finite_json(obj: Any) -> Any:
+    """``obj`` with every non-finite float as None (null: undefined), so the file is JSON."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: finite_json(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [finite_json(v) for v in obj]
+    return obj

@@ -14,6 +14,7 @@ from matplotlib.patches import Circle, FancyArrowPatch  # noqa: E402
 
 from perception.colour import COLOURS  # noqa: E402
 from tamwg_mj.config.maze import MazeConfig  # noqa: E402
+from tamwg_mj.files import MARK  # noqa: E402
 
 CURVES_PNG = "learning_curves.png"
 GRAPH_PNG = "world_graph_habituation.png"
@@ -133,7 +134,7 @@ def _finish(fig: Any, ax: Any, path: Path, xlabel: str, ylabel: str, title: str,
     ax.legend(loc="lower left", fontsize=legend_size, framealpha=0.9)
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path)
+    fig.savefig(path, metadata={"Software": MARK})   # marks the file as ours
     plt.close(fig)
     return path
 

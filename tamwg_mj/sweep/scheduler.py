@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import os
 import re
-import shutil
 import subprocess
 import sys
 import time
@@ -18,16 +17,22 @@ from pathlib import Path
 from typing import Callable
 
 import tamwg_mj
+from tamwg_mj.commands.args import MAX_SEED
 from tamwg_mj.errors import UserError
+from tamwg_mj.runner.runfolder import remove_entry
 from tamwg_mj.sweep.worker import THREAD_ENV
 
 LOG_FILE = "worker.log"
 _ITEM = re.compile(r"^(\d+)(?:-(\d+))?$")
 
 
+MAX_SEEDS = 100_000        # a sweep of more seeds is a typo (each seed is a whole run)
+
+
 def parse_seeds(text: str) -> list[int]:
-    """'0-19', '3', '0-4,10,12-13' -> sorted unique seeds."""
+    """'0-19', '3', '0-4,10,12-13' -> sorted unique seeds (at most MAX_SEEDS)."""
     seeds: set[int] = set()
+    total = 0
     for item in text.split(","):
         m = _ITEM.match(item.strip())
         if not m:
@@ -37,6 +42,13 @@ def parse_seeds(text: str) -> list[int]:
         hi = int(m.group(2)) if m.group(2) is not None else lo
         if hi < lo:
             raise UserError(f"--seeds '{text}': range {lo}-{hi} runs backwards; write {hi}-{lo}")
+        if hi > MAX_SEED:
+            raise UserError(f"--seeds '{text}': {hi} is not a seed; seeds are whole numbers "
+                            f"in [0, {MAX_SEED}]")
+        total += hi - lo + 1     # counted before building, so a typo cannot fill the memory
+        if total > MAX_SEEDS:
+            raise UserError(f"--seeds '{text}': more than {MAX_SEEDS} seeds; give a smaller "
+                            "range (split a huge study into several sweeps)")
         seeds.update(range(lo, hi + 1))
     return sorted(seeds)
 
@@ -75,8 +87,8 @@ def worker_env() -> dict[str, str]:
 def _start(seed: int, out: Path, config: Path | None, world: str | None,
            fdl_backend: str | None, env: dict[str, str]) -> subprocess.Popen:
     folder = seed_dir(out, seed)
-    if folder.exists():
-        shutil.rmtree(folder)       # --force: no stale files from an earlier sweep
+    if folder.exists() or folder.is_symlink():
+        remove_entry(folder)        # --force: no stale files from an earlier sweep
     folder.mkdir(parents=True)
     cmd = [sys.executable, "-m", "tamwg_mj.sweep.worker", "--seed", str(seed),
            "--out", str(folder)]

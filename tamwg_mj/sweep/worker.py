@@ -75,7 +75,8 @@ def run_seed(config: Path | None, seed: int, world: str | None, out: Path,
     cfg = load_run_config(config, {"seed": seed, "world": world, "fdl_backend": fdl_backend})
     roles = phase_roles(cfg.phase)
     snap = GraphSnapshot(roles.habituation, out / GRAPH_FILE, expected_nodes(cfg))
-    run_experiment(cfg, out, on_step=snap.step, on_phase=snap.phase)
+    # The scheduler made the folder for this seed (it holds the worker's log).
+    run_experiment(cfg, out, on_step=snap.step, on_phase=snap.phase, force=True)
     if not snap.saved:
         snap.save()             # habituation was the last phase
 

@@ -1,0 +1,126 @@
+"""Writing files safely: atomically, never through a symlink, never over a stranger's file.
+
+Commands that write a single file at a path the user gives (``build-assets --out``, the
+``drive`` pictures, sweep figures, ``--record``) first ask ``check_target``: an existing file
+is overwritten only when it is recognisably one tamwg wrote (an MJCF whose model is named
+``tamwg_*``, a PNG carrying our ``Software`` mark, a rerun ``.rrd``, a JSON file of our kind)
+or when the user passed ``--force``. A symlink is never written through: with ``--force`` the
+link itself is replaced.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import struct
+import tempfile
+import zlib
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import numpy as np
+
+from tamwg_mj.errors import UserError
+
+MARK = "tamwg-mj"
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+RRD_MAGIC = b"RRF2"
+_PNG_TEXT = b"tEXt" + b"Software\x00" + MARK.encode()
+
+
+def atomic_write_bytes(path: Path, data: bytes, *, durable: bool = False) -> None:
+    """Write ``data`` to ``path`` so that a reader sees the old file or the new, never half.
+
+    The temporary file has a unique name (``.NAME.XXXX.tmp``, so two writers never share
+    one) and is removed when the write fails. The rename is atomic, which is what a killed
+    process needs; ``durable`` also syncs the data and the folder to disk, against power loss.
+    A symlink at ``path`` is replaced, never written through.
+    """
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            os.fchmod(fh.fileno(), 0o644)
+            fh.write(data)
+            if durable:
+                fh.flush()
+                os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    if durable:
+        sync_folder(path.parent)
+
+
+def sync_folder(folder: Path) -> None:
+    """Make a rename or a new file in ``folder`` durable."""
+    fd = os.open(folder, os.O_RDONLY | os.O_DIRECTORY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def mark_png(png: bytes) -> bytes:
+    """``png`` with a ``Software: tamwg-mj`` text chunk after its header chunk."""
+    if not png.startswith(PNG_MAGIC):
+        raise ValueError("not a PNG")
+    at = 8 + 8 + struct.unpack(">I", png[8:12])[0] + 4     # after IHDR: length, type, data, crc
+    body = _PNG_TEXT
+    chunk = struct.pack(">I", len(body) - 4) + body + struct.pack(">I", zlib.crc32(body))
+    return png[:at] + chunk + png[at:]
+
+
+def png_bytes(rgb: "np.ndarray") -> bytes:
+    """An HxWx3 uint8 RGB image as marked PNG bytes."""
+    import cv2
+
+    ok, buf = cv2.imencode(".png", cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR))
+    if not ok:
+        raise ValueError(f"PNG encoding failed for an image of shape {rgb.shape}")
+    return mark_png(buf.tobytes())
+
+
+def _head(path: Path, n: int = 4096) -> bytes:
+    try:
+        with open(path, "rb") as fh:
+            return fh.read(n)
+    except OSError:
+        return b""
+
+
+def is_ours(path: Path, kind: str) -> bool:
+    """Is the file at ``path`` one tamwg wrote, of ``kind`` (png, mjcf, rrd, json:KIND)?"""
+    head = _head(path)
+    if kind == "png":
+        return head.startswith(PNG_MAGIC) and _PNG_TEXT in head
+    if kind == "mjcf":
+        return head.startswith(b'<mujoco model="tamwg_')
+    if kind == "rrd":
+        return head.startswith(RRD_MAGIC)
+    if kind.startswith("json:"):
+        try:
+            data = json.loads(Path(path).read_bytes())
+        except (OSError, ValueError):
+            return False
+        return isinstance(data, dict) and data.get("kind") == kind[5:]
+    raise ValueError(f"unknown file kind {kind!r}")
+
+
+def check_target(path: Path, kind: str, force: bool, what: str = "output") -> None:
+    """May a command write its ``kind`` file at ``path``? Refuse, in one line, to overwrite a
+    file tamwg did not write (without ``force``), a folder, or to write through a symlink."""
+    path = Path(path)
+    if path.is_symlink():
+        if not force:
+            raise UserError(f"{what} '{path}' is a symbolic link: give another path, or pass "
+                            "--force to replace the link (never what it points to)")
+        path.unlink()
+        return
+    if path.is_dir():
+        raise UserError(f"{what} '{path}' is a folder: give a file path")
+    if path.exists() and not force and path.stat().st_size > 0 and not is_ours(path, kind):
+        raise UserError(f"{what} '{path}' exists and was not written by tamwg: pass --force "
+                        "to overwrite it, or give another path")
