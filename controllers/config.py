@@ -7,7 +7,24 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from tamwg_mj.errors import require
+from tamwg_mj.errors import check_ranges, require
+
+
+# Sane ranges: beyond them a turn or a move can take unbounded time (a timeout of hours,
+# a tolerance no heading ever meets) or the PD loop chatters.
+SANE_RANGES: dict[str, tuple[float, float, str]] = {
+    "turn_kp": (0.0, 100.0, "1/s"), "turn_kd": (0.0, 10.0, "s"),
+    "hold_kp": (0.0, 100.0, "1/s"), "hold_kd": (0.0, 10.0, "s"),
+    "max_turn_rate_dps": (0.0, 3600.0, "deg/s"), "heading_tol_deg": (0.0, 45.0, "deg"),
+    "rate_tol_dps": (0.0, 360.0, "deg/s"), "settle_s": (0.0, 10.0, "s"),
+    "cruise_speed": (0.0, 5.0, "m/s"), "min_speed": (0.0, 5.0, "m/s"),
+    "accel": (0.0, 100.0, "m/s^2"), "distance_kp": (0.0, 100.0, "1/s"),
+    "distance_tol": (0.0, 0.5, "m"), "stop_distance_m": (0.0, 5.0, "m"),
+    "range_check_steps": (1, 1000, ""), "front_cone_deg": (0.0, 90.0, "deg"),
+    "stall_window_s": (0.0, 60.0, "s"), "stall_min_progress_m": (0.0, 1.0, "m"),
+    "stall_min_turn_deg": (0.0, 90.0, "deg"), "turn_timeout_s": (0.0, 600.0, "s"),
+    "move_timeout_factor": (0.0, 100.0, ""), "move_timeout_margin_s": (0.0, 600.0, "s"),
+}
 
 
 @dataclass(frozen=True)
@@ -42,6 +59,7 @@ class ControllerConfig:
     move_timeout_margin_s: float = 3.0   # ... plus this
 
     def __post_init__(self) -> None:
+        check_ranges(self, SANE_RANGES)
         for key in ("turn_kp", "hold_kp", "max_turn_rate_dps", "heading_tol_deg", "rate_tol_dps",
                     "cruise_speed", "min_speed", "accel", "distance_kp", "distance_tol",
                     "stall_window_s", "turn_timeout_s", "move_timeout_factor",

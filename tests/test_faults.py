@@ -51,7 +51,7 @@ def test_wheel_slip_drifts_odometry():
 def test_fault_config_validation():
     with pytest.raises(Exception, match="probability"):
         FaultConfig(black_frame_prob=1.5)
-    with pytest.raises(Exception, match=">= 0"):
+    with pytest.raises(Exception, match=r"must be in \[0, 10\] m"):
         FaultConfig(range_noise_sigma=-1.0)
 
 

@@ -31,9 +31,9 @@
     <geom name="wall_5" class="/" type="box" size="0.02 0.29 0.06" material="wall" pos="-1.77 2.25 0.06"/>
     <geom name="wall_6" class="/" type="box" size="0.77 0.02 0.06" material="wall" pos="-1.02 1.98 0.06"/>
     <geom name="wall_7" class="/" type="box" size="0.02 1.02 0.06" material="wall" pos="-0.27 0.98 0.06"/>
-    <geom name="red_post" class="/" type="cylinder" size="0.1 0.6" material="post_red" pos="-1.9 3.4 0.6"/>
-    <geom name="blue_post" class="/" type="cylinder" size="0.1 0.6" material="post_blue" pos="1.9 3.4 0.6"/>
-    <geom name="yellow_post" class="/" type="cylinder" size="0.1 0.6" material="post_yellow" pos="1.1 0.4 0.6"/>
+    <geom name="post_red" class="/" type="cylinder" size="0.1 0.6" material="post_red" pos="-1.9 3.4 0.6"/>
+    <geom name="post_blue" class="/" type="cylinder" size="0.1 0.6" material="post_blue" pos="1.9 3.4 0.6"/>
+    <geom name="post_yellow" class="/" type="cylinder" size="0.1 0.6" material="post_yellow" pos="1.1 0.4 0.6"/>
     <body name="food" pos="0 0 -5" mocap="true">
       <geom name="food" class="/" type="cylinder" contype="0" conaffinity="0" size="0.06 0.06" material="food" pos="0 0 0.06"/>
     </body>

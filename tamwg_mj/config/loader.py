@@ -9,9 +9,11 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import math
 import tomllib
 import types
 import typing
+import unicodedata
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -38,7 +40,27 @@ def _type_name(tp: Any) -> str:
     return getattr(tp, "__name__", str(tp))
 
 
-def _convert(value: Any, tp: Any, key: str) -> Any:
+MAX_STRING = 4096         # characters of a name or label
+MAX_TEXT = 100_000        # characters of a multi-line text (a maze layout)
+# Characters no config string may hold: control characters (they corrupt one-line logs and
+# terminals), unpaired surrogates, and line/paragraph separators.
+_BAD_CATEGORIES = {"Cc", "Cs", "Zl", "Zp"}
+
+
+def _check_string(value: str, key: str, multiline: bool) -> str:
+    limit = MAX_TEXT if multiline else MAX_STRING
+    if len(value) > limit:
+        raise ConfigError(key, f"is {len(value)} characters long; at most {limit} are allowed")
+    for ch in value:
+        if multiline and ch in "\n\r":
+            continue
+        if unicodedata.category(ch) in _BAD_CATEGORIES:
+            raise ConfigError(key, f"holds the control character U+{ord(ch):04X}; use "
+                              "printable characters only")
+    return value
+
+
+def _convert(value: Any, tp: Any, key: str, multiline: bool = False) -> Any:
     """Convert one TOML value to the annotated type, or raise ConfigError naming ``key``."""
     origin = typing.get_origin(tp)
     args = typing.get_args(tp)
@@ -49,7 +71,7 @@ def _convert(value: Any, tp: Any, key: str) -> Any:
         errors = []
         for a in inner:
             try:
-                return _convert(value, a, key)
+                return _convert(value, a, key, multiline)
             except ConfigError as exc:
                 errors.append(exc.problem)
         raise ConfigError(key, errors[0] if errors else "unsupported value")
@@ -77,15 +99,23 @@ def _convert(value: Any, tp: Any, key: str) -> Any:
     if tp is int:
         if isinstance(value, bool) or not isinstance(value, int):
             raise ConfigError(key, f"expected an integer, got {value!r}")
+        if not -2**63 <= value < 2**63:
+            raise ConfigError(key, f"{value} does not fit a 64-bit integer")
         return value
     if tp is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ConfigError(key, f"expected a number, got {value!r}")
-        return float(value)
+        try:
+            number = float(value)
+        except OverflowError:
+            number = math.inf
+        if not math.isfinite(number):
+            raise ConfigError(key, f"must be a finite number, got {value!r}")
+        return number
     if tp is str:
         if not isinstance(value, str):
             raise ConfigError(key, f"expected a string, got {value!r}")
-        return value
+        return _check_string(value, key, multiline)
     raise ConfigError(key, f"unsupported config type {_type_name(tp)}")
 
 
@@ -112,7 +142,8 @@ def build(cls: type[T], data: dict[str, Any] | None = None, *, prefix: str = "")
     kwargs = {}
     for name, value in data.items():
         full = f"{prefix}.{name}" if prefix else name
-        kwargs[name] = _convert(value, hints[name], full)
+        kwargs[name] = _convert(value, hints[name], full,
+                                multiline=name in getattr(cls, "MULTILINE", ()))
     try:
         return cls(**kwargs)
     except ConfigError as exc:

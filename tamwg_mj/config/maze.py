@@ -10,10 +10,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import Literal
+from typing import ClassVar, Literal
 
 from perception.colour import FOOD_COLOUR, POST_COLOURS
-from tamwg_mj.errors import ConfigError, require
+from tamwg_mj.errors import ConfigError, check_label, check_ranges, require
 from tamwg_mj.config.maze_presets import PRESETS, ROBOT_RADIUS, build_maze
 from tamwg_mj.maze import Maze
 from tamwg_mj.maze.checks import check_places, check_reachable
@@ -27,6 +27,17 @@ def _finite(obj: object, *names: str) -> None:
     for name in names:
         v = getattr(obj, name)
         require(math.isfinite(v), name, f"must be a finite number, got {v}")
+
+
+# Sizes a maze can have: beyond them the scene is no corridor maze a robot can run (or the
+# renderer and the ray casts would cost unbounded time).
+SANE_RANGES: dict[str, tuple[float, float, str]] = {
+    "corridor_width": (0.0, 10.0, "m"), "base_length": (0.0, 100.0, "m"),
+    "arm_length": (0.0, 100.0, "m"), "junctions": (1, 20, ""),
+    "platform_radius": (0.0, 50.0, "m"), "wall_height": (0.0, 5.0, "m"),
+    "wall_thickness": (0.0, 1.0, "m"), "food_radius": (0.0, 1.0, "m"),
+    "food_height": (0.0, 5.0, "m"),
+}
 
 
 @dataclass(frozen=True)
@@ -48,6 +59,9 @@ class PostConfig:
         _finite(self, "x", "y", "radius", "height")
         require(self.radius > 0, "radius", f"must be > 0 m, got {self.radius}")
         require(self.height > 0, "height", f"must be > 0 m, got {self.height}")
+        check_ranges(self, {"x": (-1000.0, 1000.0, "m"), "y": (-1000.0, 1000.0, "m"),
+                            "radius": (0.0, 5.0, "m"), "height": (0.0, 50.0, "m")})
+        check_label(self.name, "name")
 
 
 def _default_posts() -> tuple[PostConfig, ...]:
@@ -61,6 +75,8 @@ def _default_posts() -> tuple[PostConfig, ...]:
 @dataclass(frozen=True)
 class MazeConfig:
     """A maze, its start, food and landmark posts."""
+
+    MULTILINE: ClassVar[tuple[str, ...]] = ("layout",)   # strings that may hold newlines
 
     preset: Preset = "t"           # t, plus, multiple_t, radial, or text (the layout below)
     corridor_width: float = 0.5    # between the walls' inner faces (m); text: the cell size
@@ -84,6 +100,7 @@ class MazeConfig:
         _finite(self, "corridor_width", "base_length", "arm_length", "platform_radius",
                 "wall_height", "wall_thickness", "food_radius", "food_height")
         self._check_preset_keys()
+        check_ranges(self, SANE_RANGES)
         for key in ("corridor_width", "wall_height", "wall_thickness", "food_radius",
                     "food_height"):
             require(getattr(self, key) > 0, key, f"must be > 0 m, got {getattr(self, key)}")

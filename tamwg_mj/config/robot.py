@@ -11,8 +11,27 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from tamwg_mj.errors import require
+from tamwg_mj.errors import check_ranges, require
 from tamwg_mj.config.maze import ROBOT_RADIUS
+
+
+# Sane physical ranges: outside them MuJoCo's integrator goes unstable (a very light body on
+# stiff servos, a huge mass) or a run costs unbounded time and memory (huge cameras, fans).
+SANE_RANGES: dict[str, tuple[float, float, str]] = {
+    "body_height": (0.005, 0.5, "m"), "body_mass": (0.1, 50.0, "kg"),
+    "wheel_radius": (0.01, 0.2, "m"), "wheel_width": (0.002, 0.2, "m"),
+    "wheel_base": (0.02, 1.0, "m"), "wheel_mass": (0.005, 5.0, "kg"),
+    "wheel_friction": (0.0, 10.0, ""), "caster_radius": (0.002, 0.1, "m"),
+    "actuator_kv": (1e-3, 10.0, "N m s/rad"), "max_wheel_speed": (0.1, 200.0, "rad/s"),
+    "max_wheel_torque": (1e-3, 10.0, "N m"), "wheel_armature": (1e-5, 0.1, "kg m^2"),
+    "camera_width": (8, 1024, "pixels"), "camera_height": (8, 1024, "pixels"),
+    "camera_height_m": (0.0, 2.0, "m"), "range_height_m": (0.0, 2.0, "m"),
+    "range_rays": (3, 1024, ""), "range_cameras": (3, 16, ""),
+    "timestep": (1e-4, 0.01, "s"), "control_period": (1e-4, 1.0, "s"),
+    "encoder_ticks_per_rev": (0, 1_000_000, ""), "wheel_radius_error": (0.0, 0.2, ""),
+    "gyro_noise_dps": (0.0, 100.0, "deg/s"), "gyro_bias_dps": (0.0, 100.0, "deg/s"),
+    "reach_radius": (0.01, 2.0, "m"),
+}
 
 
 @dataclass(frozen=True)
@@ -57,6 +76,7 @@ class RobotConfig:
     reach_radius: float = 0.2           # robot centre within this of the food: it can eat
 
     def __post_init__(self) -> None:
+        check_ranges(self, SANE_RANGES)
         for key in ("body_height", "body_mass", "wheel_radius", "wheel_width", "wheel_base",
                     "wheel_mass", "caster_radius", "actuator_kv", "max_wheel_speed",
                     "max_wheel_torque", "wheel_armature", "timestep", "control_period", "reach_radius"):

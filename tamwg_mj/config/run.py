@@ -12,7 +12,7 @@ from typing import Any, ClassVar, Literal, get_args
 
 from controllers.config import ControllerConfig
 from tamwg_mj.config.loader import build, read_toml
-from tamwg_mj.errors import require
+from tamwg_mj.errors import check_label, check_ranges, require
 from tamwg_mj.maze.checks import check_places, check_reachable
 from tamwg_mj.config.maze import MazeConfig
 from tamwg_mj.config.robot import RobotConfig
@@ -39,8 +39,8 @@ class PhaseConfig:
     until_all_arms: bool = False   # end the phase once every arm (but the start's) was entered
 
     def __post_init__(self) -> None:
-        require(bool(self.name), "name", "must not be empty")
-        require(self.trials >= 1, "trials", f"must be >= 1, got {self.trials}")
+        check_label(self.name, "name")
+        check_ranges(self, {"trials": (1, 100_000, "")})
         require(bool(self.food), "food", 'must be "none" or a place name')
         if isinstance(self.start, tuple):
             require(len(self.start) >= 1 and all(self.start), "start",
@@ -73,10 +73,14 @@ class TrialConfig:
     end_at: Literal["dead_end", "food"] = "dead_end"  # dead_end: when the rat perceives one (or eats); food: only when it eats
     max_decisions: int = 25        # timeout: a trial that needs more ends as "timeout"
     max_trial_sim_s: float = 120.0  # physics: sim-time limit of one trial
+    max_trial_wall_s: float = 600.0  # wall-clock limit of one trial: it ends as "wall_limit"
+    max_trial_physics_steps: int = 0  # physics steps of one trial (0: 2 x max_trial_sim_s / timestep); more end it as "step_limit"
 
     def __post_init__(self) -> None:
-        require(self.max_decisions >= 1, "max_decisions", "must be >= 1")
-        require(self.max_trial_sim_s > 0, "max_trial_sim_s", "must be > 0 s")
+        check_ranges(self, {"max_decisions": (1, 1_000_000, ""),
+                            "max_trial_sim_s": (1e-3, 86_400.0, "s"),
+                            "max_trial_wall_s": (1e-3, 86_400.0, "s"),
+                            "max_trial_physics_steps": (0, 10**10, "")})
 
 
 @dataclass(frozen=True)
@@ -98,8 +102,9 @@ class FaultConfig:
     wheel_slip: float = 0.0            # relative odometry error per metre/radian moved
 
     def __post_init__(self) -> None:
-        for key in ("range_noise_sigma", "camera_noise_sigma", "wheel_slip"):
-            require(getattr(self, key) >= 0, key, f"must be >= 0, got {getattr(self, key)}")
+        check_ranges(self, {"range_noise_sigma": (0.0, 10.0, "m"),
+                            "camera_noise_sigma": (0.0, 255.0, "grey levels"),
+                            "wheel_slip": (0.0, 1.0, "")})
         for key in ("range_dropout_prob", "black_frame_prob"):
             v = getattr(self, key)
             require(0 <= v <= 1, key, f"must be a probability in [0, 1], got {v}")
@@ -109,6 +114,13 @@ class FaultConfig:
         return any(getattr(self, f) > 0 for f in ("range_noise_sigma", "range_dropout_prob",
                                                   "camera_noise_sigma", "black_frame_prob",
                                                   "wheel_slip"))
+
+
+MAX_PHASES = 1000
+# Model size limits (memory is refused before it is allocated; the default model is ~50 MB).
+MAX_FDL_UNITS = 100_000
+MAX_DRL_SIZE = 1000
+MAX_MODEL_BYTES = 2 * 2**30
 
 
 @dataclass(frozen=True)
@@ -133,9 +145,29 @@ class RunConfig:
         require(self.fdl_backend in FDL_BACKENDS, "fdl_backend",
                 f"must be one of {FDL_BACKENDS}, got {self.fdl_backend!r}")
         require(len(self.phase) >= 1, "phase", "the protocol needs at least one [[phase]]")
+        require(len(self.phase) <= MAX_PHASES, "phase",
+                f"{len(self.phase)} phases; a protocol has at most {MAX_PHASES}")
+        require(self.seed < 2**63, "seed", f"must be < 2^63, got {self.seed}")
+        self._check_model_size()
         names = [p.name for p in self.phase]
         require(len(set(names)) == len(names), "phase", f"phase names repeat: {names}")
         self._check_maze_fits()
+
+    def _check_model_size(self) -> None:
+        """Refuse, before anything is allocated, a model too big to build: the feature
+        detector layers hold units x inputs weights (float32), and building one draws two
+        float64 arrays and a mask of that size at once."""
+        f, s = self.model.fdl, self.model.schema
+        require(f.units <= MAX_FDL_UNITS, "model.fdl.units",
+                f"must be <= {MAX_FDL_UNITS}, got {f.units}")
+        require(s.drl_size <= MAX_DRL_SIZE, "model.schema.drl_size",
+                f"must be <= {MAX_DRL_SIZE} cells, got {s.drl_size}")
+        inputs = [80, 80, s.drl_size ** 2] + [160] * len(self.maze.posts)
+        need = f.units * (4 * sum(inputs) + 21 * max(inputs))
+        require(need <= MAX_MODEL_BYTES, "model.fdl.units",
+                f"{f.units} units with a {s.drl_size} x {s.drl_size} dynamic remapping layer "
+                f"need about {need / 2**30:.1f} GiB; at most {MAX_MODEL_BYTES / 2**30:.0f} GiB "
+                "are allowed: lower model.fdl.units or model.schema.drl_size")
 
     def _check_maze_fits(self) -> None:
         """The maze against the robot, and the protocol's places against the maze."""

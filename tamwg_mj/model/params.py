@@ -133,7 +133,7 @@ class WGParams:
     def __post_init__(self) -> None:
         require(0 < self.similarity <= 1, "similarity", "must be in (0, 1]")
         require(self.recognition_radius > 0, "recognition_radius",
-                f"must be > 0 m (inf: no gate), got {self.recognition_radius}")
+                f"must be > 0 m (a large value, e.g. 1000: no gate), got {self.recognition_radius}")
         require(self.similarity <= self.merge_similarity <= 1, "merge_similarity",
                 "must be in [similarity, 1]")
         require(self.path_depth >= 1, "path_depth", "must be >= 1")

@@ -17,6 +17,9 @@ VERSIONED = ("tamwg-mj", "numpy", "numba", "mujoco", "dm-control", "opencv-pytho
              "rerun-sdk")
 
 
+OUTCOMES = ("food", "arm_end", "timeout", "wall_limit", "step_limit", "unstable")
+
+
 def trials_to_criterion(correct: list[bool], run: int = CRITERION_RUN) -> int | None:
     """The first (1-based) trial from which ``run`` consecutive choices are correct."""
     streak = 0
@@ -59,7 +62,7 @@ def phase_summary(records: list[TrialRecord], wg_nodes_end: int | None,
         "wg_nodes_end": wg_nodes_end,
         "expected_wg_nodes": expected,
         "choices": [r.choice for r in records],
-        "outcomes": {o: sum(r.outcome == o for r in records) for o in ("food", "arm_end", "timeout")},
+        "outcomes": {o: sum(r.outcome == o for r in records) for o in OUTCOMES},
         "sim_time_s": round(sum(r.sim_time_s for r in records), 6),
     }
 

@@ -15,6 +15,7 @@ from perception.openings import opening_depth
 from perception.percept import Percept
 from tamwg_mj.config.maze import MazeConfig
 from tamwg_mj.config.run import PhaseConfig, TrialConfig
+from tamwg_mj.errors import TrialStopped
 from tamwg_mj.model.agent import Decision, FoodSignal, TamWgAgent
 from tamwg_mj.worlds.base import Sensed, TrialWorld
 
@@ -29,7 +30,7 @@ class TrialRecord:
     food_arm: str           # the arm end holding food, or "none"
     choice: str             # the first arm entered (but the start's), or "none"
     rewarded: bool
-    outcome: str            # "food", "arm_end" (a dead end) or "timeout"
+    outcome: str            # "food", "arm_end" (a dead end), "timeout", or a limit: "wall_limit", "step_limit", "unstable"
     decisions: int
     sim_time_s: float
     wall_time_s: float
@@ -72,33 +73,41 @@ def run_trial(world: TrialWorld, agent: TamWgAgent, maze: MazeConfig, phase: Pha
     decisions, path, blocked = 0, 0.0, 0
     sim0: float | None = None
     sim_now = 0.0
-    while True:
-        sensed = world.sense()
-        sim0 = sensed.sim_time_s if sim0 is None else sim0
-        sim_now = sensed.sim_time_s
-        decision = agent.step(sensed.percept, sensed.odometry, FoodSignal(eaten=sensed.food_eaten))
-        decisions += 1
-        if on_step is not None:
-            on_step(sensed, decision, agent)
-        x, y, _ = sensed.true_pose
-        arm = layout.arm_at(x, y)
-        if arm is not None and arm != start_arm and arm not in arms:
-            arms.append(arm)
-        if sensed.food_eaten:
-            outcome, rewarded = "food", True
-            break
-        moved = decisions > 1
-        if moved and trial_cfg.end_at == "dead_end" and perceives_dead_end(sensed.percept,
-                                                                          depth):
-            outcome = "arm_end"
-            near = layout.nearest_end(x, y, within=layout.corridor_width)
-            end_place = near.name if near is not None else "none"
-            break
-        if decisions >= trial_cfg.max_decisions or sim_now - sim0 >= trial_cfg.max_trial_sim_s:
-            break
-        result = world.act(decision)
-        path += result.distance_m
-        blocked += result.status != "done"
+    try:
+        while True:
+            sensed = world.sense()
+            sim0 = sensed.sim_time_s if sim0 is None else sim0
+            sim_now = sensed.sim_time_s
+            decision = agent.step(sensed.percept, sensed.odometry,
+                                  FoodSignal(eaten=sensed.food_eaten))
+            decisions += 1
+            if on_step is not None:
+                on_step(sensed, decision, agent)
+            x, y, _ = sensed.true_pose
+            arm = layout.arm_at(x, y)
+            if arm is not None and arm != start_arm and arm not in arms:
+                arms.append(arm)
+            if sensed.food_eaten:
+                outcome, rewarded = "food", True
+                break
+            moved = decisions > 1
+            if moved and trial_cfg.end_at == "dead_end" and perceives_dead_end(sensed.percept,
+                                                                              depth):
+                outcome = "arm_end"
+                near = layout.nearest_end(x, y, within=layout.corridor_width)
+                end_place = near.name if near is not None else "none"
+                break
+            if decisions >= trial_cfg.max_decisions or \
+                    sim_now - sim0 >= trial_cfg.max_trial_sim_s:
+                break
+            if time.perf_counter() - wall0 > trial_cfg.max_trial_wall_s:
+                outcome = "wall_limit"
+                break
+            result = world.act(decision)
+            path += result.distance_m
+            blocked += result.status != "done"
+    except TrialStopped as stop:        # a limit inside the world (physics steps, wall clock)
+        outcome = stop.outcome
     if outcome == "food" and food is not None:
         end_place = food
     nodes = agent.WorldGraphL

@@ -119,7 +119,7 @@ def _add_world(root: mjcf.RootElement, maze: MazeConfig) -> None:
     for post in maze.posts:
         asset.add("material", name=f"post_{post.colour}", rgba=_r([*render_rgb(post.colour), 1]),
                   emission=1, specular=0, shininess=0)
-        world.add("geom", name=post.name, type="cylinder", material=f"post_{post.colour}",
+        world.add("geom", name=names.post_geom(post.colour), type="cylinder", material=f"post_{post.colour}",
                   pos=_r([post.x, post.y, post.height / 2]), size=_r([post.radius, post.height / 2]))
     # Food: a mocap body moved at run time. Not a collider (contype/conaffinity 0); its
     # material alpha is 0 so rangefinders skip it (they ignore invisible geoms) and the World

@@ -15,3 +15,9 @@ OVERVIEW_CAMERA = "overview"
 WHEEL_JOINTS = {"left": "left_wheel_hinge", "right": "right_wheel_hinge"}
 WHEEL_ACTUATORS = {"left": "left_motor", "right": "right_motor"}
 ENCODERS = {"left": "left_encoder", "right": "right_encoder"}
+
+
+def post_geom(colour: str) -> str:
+    """The MJCF geom of the post of ``colour`` (colours are unique; a post's name is a free
+    label for outputs, so it never has to be a valid, unused MJCF name)."""
+    return f"post_{colour}"

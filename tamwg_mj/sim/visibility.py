@@ -79,7 +79,8 @@ class Visibility:
         m = world.model
         self._groups = _group_mask()
         self._cam_id = m.camera(world.cameras[0].name).id
-        self._post_geoms = {p.colour: m.geom(p.name).id for p in world.maze.posts}
+        self._post_geoms = {p.colour: m.geom(names.post_geom(p.colour)).id
+                            for p in world.maze.posts}
         self._food_geom = m.geom(names.FOOD_GEOM).id
         self._food_mat = m.material(names.FOOD_MATERIAL).id
         self._hit = np.zeros(1, dtype=np.int32)

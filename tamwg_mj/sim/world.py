@@ -11,13 +11,14 @@ from __future__ import annotations
 
 import math
 import os
+import time
 
 import numpy as np
 
 from perception.compass import wrap_deg
 from tamwg_mj.config.maze import MazeConfig
 from tamwg_mj.config.robot import RobotConfig
-from tamwg_mj.errors import UserError
+from tamwg_mj.errors import TrialStopped, UserError
 from tamwg_mj.sim import names
 from tamwg_mj.sim._mujoco import mujoco
 from tamwg_mj.sim.assets import read_default_xml
@@ -80,6 +81,7 @@ class World:
         self._range_angles = bearings[self._range_order]
         self._range_angles.setflags(write=False)
         self._food_mocap = int(m.body_mocapid[m.body(names.FOOD_BODY).id])
+        self._bad_qacc = int(mujoco.mjtWarning.mjWARN_BADQACC)
         self._food_mat = m.material(names.FOOD_MATERIAL).id
         self._dt = float(m.opt.timestep)
 
@@ -87,6 +89,7 @@ class World:
     def reset(self, seed: int, start_pose: Pose | None = None) -> Observation:
         """Start an episode at ``start_pose`` (default: the maze start), with fresh noise."""
         mujoco.mj_resetData(self.model, self.data)
+        self.steps_taken = 0
         self.rng = np.random.default_rng(seed)
         r = self.robot
         self._gyro_bias = math.radians(r.gyro_bias_dps) * float(self.rng.standard_normal())
@@ -132,6 +135,27 @@ class World:
         mujoco.mj_kinematics(self.model, self.data)
         return True
 
+    def set_limits(self, *, max_steps: int | None = None,
+                   deadline: float | None = None) -> None:
+        """Stop (TrialStopped) once ``max_steps`` physics steps were taken since the last reset,
+        or once ``time.perf_counter()`` passes ``deadline``: sim time alone cannot bound a run,
+        as MuJoCo restarts its clock when it resets an unstable simulation."""
+        self._max_steps, self._deadline = max_steps, deadline
+
+    _max_steps: int | None = None
+    _deadline: float | None = None
+
+    def _check(self, warnings0: int) -> None:
+        if self.data.warning[self._bad_qacc].number > warnings0 or \
+                not math.isfinite(self.data.qpos[self._qadr]):
+            raise TrialStopped("unstable", "MuJoCo found the simulation unstable and reset it "
+                               f"at {self.data.time:.3f} s: check the robot's masses, sizes "
+                               "and timestep")
+        if self._max_steps is not None and self.steps_taken > self._max_steps:
+            raise TrialStopped("step_limit", f"{self.steps_taken} physics steps")
+        if self._deadline is not None and time.perf_counter() > self._deadline:
+            raise TrialStopped("wall_limit", "the trial's wall-clock limit passed")
+
     # --- stepping --------------------------------------------------------------------------
     def step(self, left_wheel_speed: float, right_wheel_speed: float,
              n_substeps: int | None = None) -> None:
@@ -151,6 +175,7 @@ class World:
         e0, e1 = self._enc_prev
         x, y, th = self._odom
         rate = self._gyro_last
+        warnings0 = self.data.warning[self._bad_qacc].number
         # The encoders and the gyro read straight from the state (what _read_encoders and
         # the gyro sensor report), inlined: this loop runs at the physics rate.
         for k in range(n):
@@ -171,6 +196,8 @@ class World:
         self._enc_prev = (e0, e1)
         self._odom = [x, y, th]
         self._gyro_last = rate
+        self.steps_taken += n
+        self._check(warnings0)
 
     def correct_heading(self, delta_deg: float) -> None:
         """Shift the odometric heading by ``delta_deg`` (a correction from another sense)."""

@@ -4,6 +4,7 @@ the PD motion executor. The runner sees only the TrialWorld contract (worlds/bas
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -65,6 +66,10 @@ class PhysicsWorld:
         self.world.set_food(food_xy)
         self.fault_rng = np.random.default_rng(np.random.SeedSequence([self.cfg.seed, trial, 0xFA]))
         self.slip.reset()
+        t = self.cfg.trial
+        steps = t.max_trial_physics_steps or math.ceil(2 * t.max_trial_sim_s /
+                                                       self.cfg.robot.timestep)
+        self.world.set_limits(max_steps=steps, deadline=time.perf_counter() + t.max_trial_wall_s)
 
     def sense(self) -> Sensed:
         t0 = time.perf_counter()
