@@ -22,18 +22,42 @@ from tamwg_mj.errors import ConfigError, UserError, require  # noqa: F401 (re-ex
 T = TypeVar("T")
 
 
+MAX_CONFIG_BYTES = 10 * 2**20   # a config is text; anything larger is the wrong file
+
+
 def read_toml(path: str | Path) -> dict[str, Any]:
-    """Parse a TOML file; a missing or malformed file is a UserError naming the file."""
+    """Parse a TOML file; a missing, unreadable or malformed file is a UserError naming it."""
     p = Path(path)
     try:
+        if p.exists() and not p.is_dir() and not p.is_file():
+            raise UserError(f"config file '{p}' is not a regular file: give the path of a "
+                            ".toml file")
         with p.open("rb") as fh:
-            return tomllib.load(fh)
+            data = fh.read(MAX_CONFIG_BYTES + 1)
     except FileNotFoundError:
         raise UserError(f"config file '{p}' not found: check the path given to --config") from None
     except IsADirectoryError:
         raise UserError(f"config file '{p}' is a folder: give the path of a .toml file") from None
+    except NotADirectoryError:
+        raise UserError(f"config file '{p}': a part of the path is a file, not a folder: "
+                        "check the path") from None
+    except OSError as exc:
+        raise UserError(f"cannot read config file '{p}' ({exc.strerror}): check the path and "
+                        "its permissions") from None
+    if len(data) > MAX_CONFIG_BYTES:
+        raise UserError(f"config file '{p}' is larger than {MAX_CONFIG_BYTES // 2**20} MB: "
+                        "give a TOML config file")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise UserError(f"config file '{p}' is not UTF-8 text (byte {exc.start}): give a "
+                        "TOML config file") from None
+    try:
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise UserError(f"config file '{p}' is not valid TOML: {exc}") from None
+    except RecursionError:
+        raise UserError(f"config file '{p}' nests too deeply to be a config") from None
 
 
 def _type_name(tp: Any) -> str:

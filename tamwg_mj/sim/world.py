@@ -49,7 +49,12 @@ class World:
         self.robot = robot or RobotConfig()
         default = self.maze == MazeConfig() and self.robot == RobotConfig()
         xml = read_default_xml() if default else build_xml(self.maze, self.robot)
-        self.model = mujoco.MjModel.from_xml_string(xml)
+        try:
+            self.model = mujoco.MjModel.from_xml_string(xml)
+        except ValueError as exc:
+            raise UserError(f"the maze and robot of this config do not compile in MuJoCo "
+                            f"({str(exc).splitlines()[0]}): check the [robot] and [maze] "
+                            "sizes") from None
         self.data = mujoco.MjData(self.model)
         self.cameras: tuple[CameraInfo, ...] = camera_infos(self.robot)
         self._lookup()
