@@ -104,6 +104,7 @@ class RunFolder:
     def prepare_fresh(self, force: bool) -> None:
         """A new run: the folder must hold nothing (but the lock), or ``force`` clears the
         run's own files from it."""
+        self.clean_temps()          # debris of a killed writer: never blocks a new run
         entries = self.others()
         if entries and not force:
             raise UserError(f"{self.what} folder '{self.path}' already holds a {self.what}: "
