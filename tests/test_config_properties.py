@@ -2,6 +2,7 @@
 (no traceback); every valid one starts (its MJCF compiles, the model takes a trial)."""
 
 import dataclasses
+import math
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -21,6 +22,11 @@ VALUES = st.one_of(
     st.booleans(),
     st.sampled_from(["", "left", "red", "physics", "kinematic", "none", "purple"]),
     st.lists(st.floats(min_value=-3, max_value=4, allow_nan=False), max_size=3),
+    # Non-finite and huge numbers, and strings MJCF, TOML or a terminal could choke on.
+    st.sampled_from([math.inf, -math.inf, math.nan, 1e300, -1e300, 10**18, -10**18, 2**62]),
+    st.sampled_from(["a\nb", "\x00", "tab\t", "\x1b[31m", "x" * 5000, "floor", "wall_0",
+                     "a/b", " padded ", "\u2028", "ünï"]),
+    st.text(max_size=12),
 )
 
 
@@ -74,6 +80,9 @@ def test_every_config_is_refused_in_one_line_or_starts(tmp_path, capsys, edits):
         assert code == 2
         assert len(err) == 1 and err[0].startswith("tamwg: error:") and "Traceback" not in err[0]
         return
+    again = tmp_path / "again.toml"          # written back as TOML that reads as itself
+    again.write_text(to_toml(cfg))
+    assert load_run_config(again) == cfg
     _starts(cfg)
 
 
@@ -124,3 +133,27 @@ def test_default_config_dumps_to_loadable_toml(tmp_path):
     path = tmp_path / "d.toml"
     path.write_text(to_toml(DEFAULT))
     assert load_run_config(path) == DEFAULT
+
+
+@settings(max_examples=150, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(name=st.text(max_size=80), post=st.text(max_size=80))
+def test_any_name_is_refused_in_one_line_or_written_back_as_itself(tmp_path, capsys, name, post):
+    """Phase and post names: a name the loader takes goes into config.toml as TOML that
+    reads back as the same name (so --resume works); any other gives one line."""
+    path = tmp_path / "n.toml"
+    path.write_text(f"[[phase]]\nname = {_value(name)}\n"
+                    f"[[maze.posts]]\nname = {_value(post)}\nx = 1.9\ny = 3.4\n",
+                    encoding="utf-8")
+    try:
+        cfg = load_run_config(path)
+    except UserError:
+        capsys.readouterr()
+        assert main(["config", "--config", str(path)]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith("tamwg: error:")
+        return
+    again = tmp_path / "again.toml"
+    again.write_text(to_toml(cfg), encoding="utf-8")
+    back = load_run_config(again)
+    assert back.phase[0].name == name and back.maze.posts[0].name == post

@@ -86,7 +86,10 @@ class World:
         self._range_angles = bearings[self._range_order]
         self._range_angles.setflags(write=False)
         self._food_mocap = int(m.body_mocapid[m.body(names.FOOD_BODY).id])
-        self._bad_qacc = int(mujoco.mjtWarning.mjWARN_BADQACC)
+        # MuJoCo's own verdicts on a simulation it had to reset (it also restarts the clock).
+        self._unstable = [int(w) for w in (mujoco.mjtWarning.mjWARN_BADQPOS,
+                                           mujoco.mjtWarning.mjWARN_BADQVEL,
+                                           mujoco.mjtWarning.mjWARN_BADQACC)]
         self._food_mat = m.material(names.FOOD_MATERIAL).id
         self._dt = float(m.opt.timestep)
 
@@ -150,8 +153,12 @@ class World:
     _max_steps: int | None = None
     _deadline: float | None = None
 
+    def _warnings(self) -> int:
+        w = self.data.warning
+        return sum(w[k].number for k in self._unstable)
+
     def _check(self, warnings0: int) -> None:
-        if self.data.warning[self._bad_qacc].number > warnings0 or \
+        if self._warnings() > warnings0 or \
                 not math.isfinite(self.data.qpos[self._qadr]):
             raise TrialStopped("unstable", "MuJoCo found the simulation unstable and reset it "
                                f"at {self.data.time:.3f} s: check the robot's masses, sizes "
@@ -180,7 +187,7 @@ class World:
         e0, e1 = self._enc_prev
         x, y, th = self._odom
         rate = self._gyro_last
-        warnings0 = self.data.warning[self._bad_qacc].number
+        warnings0 = self._warnings()
         # The encoders and the gyro read straight from the state (what _read_encoders and
         # the gyro sensor report), inlined: this loop runs at the physics rate.
         for k in range(n):
