@@ -239,7 +239,10 @@ def test_sigint_at_any_moment_prints_one_line(tmp_path, delay):
     proc.send_signal(signal.SIGINT)
     err = proc.communicate(timeout=60)[1]
     assert "Traceback" not in err, err
-    assert proc.returncode in (0, 130), err
+    # 130, or killed by SIGINT after the message: CPython does that when the interrupt hit
+    # code an extension module ran through PyRun_* (its "unhandled interrupt" flag stays set).
+    assert proc.returncode in (0, 130, -signal.SIGINT), err
+    assert proc.returncode == 0 or err.strip().splitlines() == ["tamwg: interrupted"], err
 
 
 def _workers(out: Path) -> list[int]:
