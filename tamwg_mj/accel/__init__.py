@@ -7,7 +7,11 @@ runner (``fdl_backend`` in the run config); tests check it against the reference
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
+import signal
+import threading
+from typing import Iterator
 
 import numpy as np
 
@@ -31,12 +35,28 @@ def fdl_kernel(backend: str) -> FdlKernel | None:
         return None
     if backend != "numba":
         raise UserError(f"fdl_backend = {backend!r}: must be one of {', '.join(FDL_BACKENDS)}")
-    try:
-        from tamwg_mj.accel.fdl_numba import fdl_step
-    except ImportError as exc:
-        raise UserError(_NO_NUMBA.format(why=exc)) from None
-    _warm_up(fdl_step)
+    # numba compiles and loads its cache through ctypes callbacks, where a Ctrl-C would only
+    # print "Exception ignored" with a traceback: hold SIGINT until it is done (a pending one
+    # is delivered, as KeyboardInterrupt, right after).
+    with _sigint_held():
+        try:
+            from tamwg_mj.accel.fdl_numba import fdl_step
+        except ImportError as exc:
+            raise UserError(_NO_NUMBA.format(why=exc)) from None
+        _warm_up(fdl_step)
     return fdl_step
+
+
+@contextlib.contextmanager
+def _sigint_held() -> Iterator[None]:
+    main = threading.current_thread() is threading.main_thread()
+    if main:
+        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        if main:
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
 
 
 def _warm_up(kernel: FdlKernel) -> None:
