@@ -121,9 +121,11 @@ def main(args: argparse.Namespace) -> int:
                 rec_s[0] += time.perf_counter() - t
 
         t0 = time.perf_counter()
+        storage: dict[str, float] = {}
         summary = run_experiment(cfg, Path(tmp) / "run", world=world, on_step=on_step,
                                  on_trial=on_trial,
-                                 on_phase=recorder.phase if recorder else None)
+                                 on_phase=recorder.phase if recorder else None,
+                                 storage_s=storage)
         if recorder is not None:
             recorder.close()
         wall = time.perf_counter() - t0
@@ -143,6 +145,9 @@ def main(args: argparse.Namespace) -> int:
         "ms_per_decision": round(wall / max(totals["decisions"], 1) * 1e3, 3),
         "stage_seconds": {k: round(v, 3) for k, v in stages.items()},
         "stage_share": {k: round(v / wall, 3) for k, v in stages.items()},
+        # Part of "other": durable trial lines (write + fsync) and a checkpoint per trial.
+        "other_storage_s": {k: round(v, 3) for k, v in sorted(storage.items())},
+        "storage_ms_per_trial": round(sum(storage.values()) / max(totals["trials"], 1) * 1e3, 2),
         "bare_model_step_ms": bare_model_step_ms(cfg, args.model_steps),
         "testing_correct_rate": summary["phases"].get("testing", {}).get("correct_rate"),
     }

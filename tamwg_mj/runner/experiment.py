@@ -136,21 +136,24 @@ def run_experiment(cfg: RunConfig, out_dir: Path, *, world: TrialWorld | None = 
                    on_trial: TrialHook | None = None, on_step: StepHook | None = None,
                    on_phase: Callable[[str], None] | None = None,
                    resume: bool = False, force: bool = False,
-                   folder: RunFolder | None = None) -> dict:
+                   folder: RunFolder | None = None,
+                   storage_s: dict[str, float] | None = None) -> dict:
     """Run the whole protocol (or the rest of it, with ``resume``); returns the summary.
 
     The run holds ``out_dir``'s lock throughout (``folder``: a RunFolder the caller has
     already locked). A fresh run needs an empty folder, or ``force`` to clear the run files
     in it; ``resume`` continues from the checkpoint, which must belong to ``cfg``.
+    ``storage_s`` (for ``tamwg bench``) collects the seconds spent making the trial lines
+    durable and writing checkpoints.
     """
     if folder is None:
         with RunFolder(out_dir) as own:
             return run_experiment(cfg, out_dir, world=world, on_trial=on_trial,
                                   on_step=on_step, on_phase=on_phase, resume=resume,
-                                  force=force, folder=own)
+                                  force=force, folder=own, storage_s=storage_s)
     try:
         return _run_locked(cfg, out_dir, folder, world, on_trial, on_step, on_phase, resume,
-                           force)
+                           force, {} if storage_s is None else storage_s)
     except OSError as exc:
         if exc.errno in DISK_FULL:
             raise UserError(f"cannot write to run folder '{out_dir}' ({exc.strerror}): the "
@@ -189,7 +192,8 @@ def _begin(cfg: RunConfig, out_dir: Path, folder: RunFolder, agent: TamWgAgent, 
 
 def _run_locked(cfg: RunConfig, out_dir: Path, folder: RunFolder, world: TrialWorld | None,
                 on_trial: TrialHook | None, on_step: StepHook | None,
-                on_phase: Callable[[str], None] | None, resume: bool, force: bool) -> dict:
+                on_phase: Callable[[str], None] | None, resume: bool, force: bool,
+                storage_s: dict[str, float]) -> dict:
     wall0 = time.perf_counter()
     agent = build_agent(cfg)
     trials_path = out_dir / TRIALS_FILE
@@ -214,9 +218,11 @@ def _run_locked(cfg: RunConfig, out_dir: Path, folder: RunFolder, world: TrialWo
                                     trial=n, start=trial_start(cfg, phase, k, n),
                                     on_step=on_step)
                     records.append(rec)
+                    t0 = time.perf_counter()
                     fh.write(_line(rec))
                     fh.flush()
                     os.fsync(fh.fileno())
+                    t1 = time.perf_counter()
                     state.phase_trial, state.trials_done = k, state.trials_done + 1
                     for arm in rec.arms:
                         if arm not in state.arms_seen:
@@ -229,6 +235,9 @@ def _run_locked(cfg: RunConfig, out_dir: Path, folder: RunFolder, world: TrialWo
                         state.phase_trial, state.arms_seen = 0, []
                     state.finished = state.phase_index >= len(cfg.phase)
                     write_checkpoint(out_dir, agent, state)
+                    t2 = time.perf_counter()
+                    storage_s["trial_line_fsync"] = storage_s.get("trial_line_fsync", 0.0) + t1 - t0
+                    storage_s["checkpoint"] = storage_s.get("checkpoint", 0.0) + t2 - t1
                     if on_trial is not None:
                         on_trial(rec)
                     if phase_over:
