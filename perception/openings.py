@@ -29,6 +29,7 @@ import numpy as np
 from perception.ahead import (Visible, direction_depths, direction_half_widths, scan_clearances,
                              stretches_along)
 from perception.compass import TURNS_DEG, turn_index
+from perception.wall_lines import straighten_ranges
 from perception.walls import AXES, densify_views
 
 # A direction is open when a robot-wide band along it is free for at least this far: 0.9
@@ -237,6 +238,9 @@ def detect_openings(ranges: np.ndarray | None, angles_deg: np.ndarray | None,
     rad = np.radians(angles[valid])
     points = np.column_stack([filt[valid] * np.cos(rad), filt[valid] * np.sin(rad)])
     offset = axis_offset_deg(points, filt[valid]) if axis_offset is None else float(axis_offset)
+    # Noisy readings onto the walls they hit (clean scans are left as they are): noise
+    # across a wall would otherwise poke into the bands tested below.
+    filt = straighten_ranges(angles, filt, offset, wall_dirs_deg)
     # Band tests against the walls rebuilt between the rays, not just the sparse points.
     dense, seen = densify_views(angles, filt, offset, wall_dirs_deg, ahead_step_m=AHEAD_FILL_M)
     depths = direction_depths(depth)

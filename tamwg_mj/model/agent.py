@@ -13,8 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
-from perception.compass import direction_to_heading
+from perception.compass import direction_to_heading, heading_index as snapped_index
 from perception.percept import Percept
+from tamwg_mj.model.affordance_evidence import AffordanceEvidence
 from tamwg_mj.model.affordances_sl import AffordancesSL
 from tamwg_mj.model.drive import Drive
 from tamwg_mj.model.fdl import FdlKernel, FeatureDetectorLayer, InputPCL
@@ -68,6 +69,8 @@ class TamWgAgent:
         # --- the 17 modules, by their paper names ---------------------------------------------
         self.Rat = Rat()
         self.Drive = Drive(params.drive)
+        # Our addition, not a paper module: the openings believed over looks (docs/model.md).
+        self.AffordanceEvidence = AffordanceEvidence(s)
         self.AffordancesPS = AffordancesPS(s)
         self.AffordancesFDL = fdl("AffordancesFDL", N_CELLS)
         self.AffordancesSL = AffordancesSL(params.tam, f.units)
@@ -106,10 +109,28 @@ class TamWgAgent:
         DynamicRL."""
         self.start_xy = (float(start_xy[0]), float(start_xy[1]))
         self.Rat.reset_trial()
+        self.AffordanceEvidence.reset_trial()
         self.DynamicRL.reset(self.start_xy)
         self.AffordancesSL.reset_trial()
         self.WorldGraphL.reset_trial()
         self.trial_step = 0
+
+    def _look_again(self, odometry: tuple[float, float, float],
+                    believed: tuple[int, ...]) -> Decision:
+        """The look missed an opening the rat expected, or saw none at all (sensor faults):
+        no module steps on it; the rat looks again, facing as it does (docs/model.md,
+        "Affordance evidence")."""
+        heading = snapped_index(float(odometry[2]))
+        zeros = np.zeros(N_CELLS)
+        diagnostics: dict[str, object] = {
+            "look_again": True, "aPS": zeros, "RE_TAM": zeros, "RE_WG": zeros, "I": zeros,
+            "drive": self.Drive.hunger, "reward": 0.0, "reinforcement": 0.0, "delta_tam": 0.0,
+            "delta_wg": 0.0, "wg_expectations": np.zeros(8), "wg_node": self.WorldGraphL.current,
+            "aff_state": self.AffordancesSL.current, "aff_changed": False,
+            "heading_index": heading, "turns": (), "believed_turns": believed,
+            "food_seen": False,
+        }
+        return Decision(0.0, direction_to_heading(heading), 0.0, diagnostics)
 
     def reinforcement(self, food_seen: bool, ate: bool, reward: float, level: float) -> float:
         """Positive when the last movement let the rat perceive (or eat) food, else negative."""
@@ -120,13 +141,16 @@ class TamWgAgent:
 
     def step(self, percept: Percept, odometry: tuple[float, float, float],
              food: FoodSignal = FoodSignal()) -> Decision:
+        believed, act = self.AffordanceEvidence(self.Rat.peek(percept, odometry))
+        if not act and not food.eaten:
+            return self._look_again(odometry, believed)
         rat = self.Rat.observe(percept, odometry)
         food_seen = rat.food_bearing is not None
         drive = self.Drive.step(ate=food.eaten, food_seen=food_seen)
         level = drive.previous / self.params.drive.max_hunger
         r = self.reinforcement(food_seen, food.eaten, drive.reward, level)
-        # TAM: affordances -> state -> actor-critic.
-        aps = self.AffordancesPS(rat.turns)
+        # TAM: affordances (as believed over looks) -> state -> actor-critic.
+        aps = self.AffordancesPS(believed)
         afdl = self.AffordancesFDL(aps)
         aff_state, changed = self.AffordancesSL.recognise(afdl)
         delta_tam = self.AffordancesSL.reinforce(r)
@@ -153,8 +177,9 @@ class TamWgAgent:
                                            rat.heading_index, rat.ahead)
             turn, direction, disp = action.turn_deg, action.direction, action.displacement_m
         else:
-            # Nothing afforded (e.g. every range reading lost): look round, do not move.
+            # Nothing afforded as the rat eats (a failed look is skipped above): look round.
             turn, direction, disp = 90, (rat.heading_index + 2) % 8, 0.0
+        self.AffordanceEvidence.expect(rat, turn, direction, disp)
         self.AffordancesSL.mark(direction)
         self.WorldGraphL.mark(direction, pcl)
         self.trial_step += 1
@@ -166,7 +191,9 @@ class TamWgAgent:
             "aff_state": aff_state, "aff_changed": changed, "drive": drive.hunger,
             "reinforcement": r, "reward": drive.reward, "delta_tam": delta_tam,
             "delta_wg": delta_wg, "heading_index": rat.heading_index, "turns": rat.turns,
+            "believed_turns": believed,
+            "affordance_evidence": self.AffordanceEvidence.evidence.copy(),
             "wg_similarities": tuple(self.WorldGraphL.last_similarities),
-            "food_seen": food_seen,
+            "food_seen": food_seen, "look_again": False,
         }
         return Decision(float(turn), direction_to_heading(direction), float(disp), diagnostics)

@@ -84,8 +84,18 @@ class SchemaParams:
     # InputPCL gains of the walls, path-integration and landmarks parts [D]: the walls part
     # carries the affordance state, which the paper says decides places (its Fig. 9b-9e).
     ipcl_gains: tuple[float, float, float] = (1.0, 0.1, 0.1)  # walls, path int., landmarks [D]
+    # AffordanceEvidence [D], our addition (docs/model.md): openings believed over looks.
+    affordance_decay: float = 0.5       # evidence kept of an opening expected but not seen now; 0: the percept alone [D]
+    affordance_threshold: float = 0.5   # evidence at which a direction is believed open [D]
+    affordance_max_looks: int = 4       # looks at one place while they miss what the rat expected [D]
 
     def __post_init__(self) -> None:
+        require(0 <= self.affordance_decay < 1, "affordance_decay",
+                f"must be in [0, 1), got {self.affordance_decay}")
+        require(0 < self.affordance_threshold <= 1, "affordance_threshold",
+                f"must be in (0, 1], got {self.affordance_threshold}")
+        require(self.affordance_max_looks >= 1, "affordance_max_looks",
+                f"must be >= 1, got {self.affordance_max_looks}")
         require(self.drl_size >= 20, "drl_size", f"must be >= 20 cells, got {self.drl_size}")
         require(all(g >= 0 for g in self.ipcl_gains) and any(g > 0 for g in self.ipcl_gains),
                 "ipcl_gains", "must be >= 0, and not all 0")

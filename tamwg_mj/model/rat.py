@@ -41,9 +41,15 @@ class Rat:
         self._last_xy = None
 
     def observe(self, percept: Percept, odometry: tuple[float, float, float]) -> RatState:
+        """Read a look and take it as this step's: the movement since is counted from here."""
+        state = self.peek(percept, odometry)
+        self._last_xy = (state.x, state.y)
+        return state
+
+    def peek(self, percept: Percept, odometry: tuple[float, float, float]) -> RatState:
+        """Read a look without taking it as a step (a look the rat repeats)."""
         x, y, theta = (float(v) for v in odometry)
         moved = (0.0, 0.0) if self._last_xy is None else (x - self._last_xy[0], y - self._last_xy[1])
-        self._last_xy = (x, y)
         heading_index = snapped_index(theta)
         # The model thinks in eight directions, so openings are snapped to 45 degrees; landmark
         # and food bearings stay relative to the actual heading (the schemas code them finely).

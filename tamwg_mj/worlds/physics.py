@@ -12,8 +12,9 @@ import numpy as np
 from controllers.executor import MotionExecutor
 from perception.compass import axis_offset, snapped_heading
 from perception.landmarks import CylinderSpec
-from perception.openings import opening_depth, refine_axis_offset
+from perception.openings import opening_depth
 from perception.pipeline import SceneSpec, perceive
+from perception.wall_compass import wall_heading_correction
 from tamwg_mj.config.maze import MazeConfig
 from tamwg_mj.config.robot import RobotConfig
 from tamwg_mj.config.run import RunConfig
@@ -82,9 +83,18 @@ class PhysicsWorld:
         images = faulty_images(obs.images, faults, self.fault_rng) if render else None
         ranges = faulty_ranges(obs.ranges, faults, self.fault_rng) if faults.any else obs.ranges
         odom_pose = obs.odom_pose
-        if self.cfg.robot.heading_from_walls:
-            odom_pose = self._wall_compass(ranges, obs.range_angles_deg, odom_pose)
+        compass = self.cfg.robot.heading_from_walls
+        if compass:
+            delta = self._wall_compass(ranges, obs.range_angles_deg, odom_pose[2])
+            self.world.correct_heading(delta)
+            odom_pose = (odom_pose[0], odom_pose[1], odom_pose[2] + delta)
         odom = self.slip(odom_pose, self.fault_rng)
+        if compass and self.slip.slip > 0:
+            # The slipping wheels' heading error is what the robot believes: the walls
+            # correct that belief too (as they do the gyro's drift above).
+            delta = self._wall_compass(ranges, obs.range_angles_deg, odom[2])
+            self.slip.error[2] += delta
+            odom = (odom[0], odom[1], odom[2] + delta)
         percept = perceive(images, obs.cameras, ranges, obs.range_angles_deg, self.scene,
                            look_for_food=self.cfg.perception.look_for_food,
                            axis_offset_deg=axis_offset(odom[2]),
@@ -93,17 +103,11 @@ class PhysicsWorld:
         return Sensed(percept, odom, obs.true_pose, eaten, obs.sim_time_s,
                       images=images or None, food_xy=self.world.food_xy)
 
-    def _wall_compass(self, ranges: np.ndarray, angles: np.ndarray,
-                      odom: tuple[float, float, float]) -> tuple[float, float, float]:
-        """Correct the odometric heading from the walls' directions in the scan (gyro drift
-        would otherwise carry the robot into the side walls of a long corridor)."""
-        guess = axis_offset(odom[2])
-        seen = refine_axis_offset(ranges, angles, guess)
-        if seen is None:
-            return odom
-        delta = (seen - guess + 22.5) % 45.0 - 22.5
-        self.world.correct_heading(delta)
-        return (odom[0], odom[1], odom[2] + delta)
+    def _wall_compass(self, ranges: np.ndarray, angles: np.ndarray, heading_deg: float) -> float:
+        """The correction (deg) the walls' directions in the scan give a believed heading, 0
+        when they give none (gyro drift would otherwise carry the robot into the side walls
+        of a long corridor)."""
+        return wall_heading_correction(ranges, angles, heading_deg, self.scene.wall_dirs_deg)
 
     def act(self, decision: Decision) -> ActResult:
         t0 = time.perf_counter()
