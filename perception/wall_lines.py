@@ -28,6 +28,9 @@ TRIM_SIGMAS = 2.5         # ... off by more than this many noise sigmas
 MIN_TRIM_M = 0.005        # ... or this (clean ranges: a corner's points off a wall)
 NOISY_M = 0.01            # ranges noisier than this are straightened onto their walls
 MIN_INCIDENCE = 0.25      # ... by rays meeting the wall at least this steeply (sin of angle)
+MAX_TURN_DEG = 3.0        # ... when the walls run within this of where the heading says
+MAX_LINE_TILT_DEG = 10.0  # ... onto lines whose own points run this close to their direction
+MIN_ELONGATION = 2.5      # ... and spread this many times further along than across
 
 
 def rotate(points: np.ndarray, deg: float) -> np.ndarray:
@@ -119,6 +122,16 @@ def fit_lines(snapped: np.ndarray, lines: list[tuple[float, np.ndarray]], dev_de
                    tuple((d, m, k, c) for (d, m), k, c in zip(lines, keep, centres)), n_used)
 
 
+def _is_wall(q: np.ndarray) -> bool:
+    """Do these points (a line's, in its frame: along x) lie along it as a wall's would: long
+    and thin, running its way? A cluster cut from walls of other directions does not."""
+    if len(q) < MIN_LINE_POINTS:
+        return False
+    c = np.cov(q.T)
+    tilt = 0.5 * math.degrees(math.atan2(2.0 * c[0, 1], c[0, 0] - c[1, 1]))
+    return abs(tilt) <= MAX_LINE_TILT_DEG and c[0, 0] >= (MIN_ELONGATION ** 2) * c[1, 1]
+
+
 def straighten_ranges(angles_deg: np.ndarray, ranges: np.ndarray, offset_deg: float,
                       wall_dirs_deg: tuple[float, ...]) -> np.ndarray:
     """``ranges`` (NaN where invalid; ``angles_deg`` in the robot frame) with the readings of
@@ -131,13 +144,17 @@ def straighten_ranges(angles_deg: np.ndarray, ranges: np.ndarray, offset_deg: fl
     a = np.radians(angles_deg[ok] + offset_deg)           # snapped frame
     snapped = np.column_stack([ranges[ok] * np.cos(a), ranges[ok] * np.sin(a)])
     dirs = tuple(sorted({float(d) % 180.0 for d in wall_dirs_deg}))
-    fit = fit_lines(snapped, find_lines(snapped, 0.0, dirs), 0.0, fit_direction=False)
-    if fit is None or fit.sigma_m < NOISY_M:
+    lines = find_lines(snapped, 0.0, dirs)
+    fit = fit_lines(snapped, lines, 0.0) if lines else None
+    # Only a scan whose walls run where the heading says (within a few degrees) is moved.
+    if fit is None or fit.sigma_m < NOISY_M or abs(fit.dev_deg) > MAX_TURN_DEG:
         return ranges
     out = ranges.copy()
     for d, members, kept, centre in fit.lines:
+        if not _is_wall(rotate(snapped[members[kept]], -(d + fit.dev_deg))):
+            continue
         # A ray at angle a meets the line {p . n = centre}, n the line's normal, at centre / (u . n).
-        t = math.radians(d + 90.0)
+        t = math.radians(d + fit.dev_deg + 90.0)
         cos_in = np.cos(a[members]) * math.cos(t) + np.sin(a[members]) * math.sin(t)
         steep = kept & (np.abs(cos_in) >= MIN_INCIDENCE) & (centre * cos_in > 0)
         out[ok[members[steep]]] = centre / cos_in[steep]

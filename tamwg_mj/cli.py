@@ -8,6 +8,7 @@ User errors (``UserError``) print one line and exit with code 2, without a trace
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
 import os
 import signal
@@ -32,6 +33,11 @@ COMMANDS = [
     "tamwg_mj.commands.perception_bench",
     "tamwg_mj.commands.view",
 ]
+
+
+PATH_ERRNOS = {errno.ENAMETOOLONG, errno.EACCES, errno.EPERM, errno.ENOTDIR, errno.EISDIR,
+               errno.ELOOP, errno.EROFS, errno.ENOENT, errno.EEXIST, errno.ENOSPC,
+               errno.EDQUOT, errno.EFBIG}
 
 
 class Terminated(BaseException):
@@ -74,6 +80,14 @@ def main(argv: list[str] | None = None) -> int:
         # The reader went away (e.g. `tamwg config | head`): stop quietly, as Unix tools do.
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141
+    except OSError as exc:
+        # A path the user gave that the system refuses (too long, not writable, ...): one
+        # line naming it. Other system errors are bugs and keep their traceback.
+        if exc.errno not in PATH_ERRNOS or exc.filename is None:
+            raise
+        print(f"tamwg: error: cannot use '{exc.filename}' ({exc.strerror}): give another "
+              "path", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

@@ -10,8 +10,10 @@ link itself is replaced.
 
 from __future__ import annotations
 
+import errno
 import json
 import os
+import stat
 import struct
 import tempfile
 import zlib
@@ -61,6 +63,46 @@ def sync_folder(folder: Path) -> None:
         os.fsync(fd)
     finally:
         os.close(fd)
+
+
+class NotRegularFile(OSError):
+    """A file a run reads is a symlink, FIFO, device or folder: never followed, never
+    opened (a FIFO would block the reader for ever)."""
+
+
+def read_regular(path: Path, max_bytes: int) -> bytes:
+    """The bytes of the regular file at ``path``, read without following a symlink or
+    blocking on a FIFO; NotRegularFile otherwise, or when it is larger than ``max_bytes``."""
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_NOFOLLOW)
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise NotRegularFile(errno.ELOOP, "a symbolic link", str(path)) from None
+        raise
+    try:
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode):
+            raise NotRegularFile(errno.EINVAL, "not a regular file", str(path))
+        if st.st_size > max_bytes:
+            raise NotRegularFile(errno.EFBIG, f"larger than {max_bytes} bytes", str(path))
+        chunks, total = [], 0
+        while chunk := os.read(fd, 1 << 20):
+            chunks.append(chunk)
+            total += len(chunk)
+            if total > max_bytes:
+                raise NotRegularFile(errno.EFBIG, f"larger than {max_bytes} bytes", str(path))
+        return b"".join(chunks)
+    finally:
+        os.close(fd)
+
+
+def parse_json(data: bytes | str) -> object:
+    """JSON from bytes or text; ValueError for anything that is not (also for nesting too
+    deep for the parser and integers too long to convert)."""
+    try:
+        return json.loads(data)
+    except RecursionError:
+        raise ValueError("nested too deeply") from None
 
 
 def mark_png(png: bytes) -> bytes:

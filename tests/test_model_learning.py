@@ -42,7 +42,7 @@ def test_world_graph_tells_apart_far_places_with_the_same_view():
     wg.mark(2, A)
     assert wg.update(A, 2, False, (0, 2.5)) == 2     # along the same corridor: node 2
     assert set(wg.nodes[0].places.round(3).tolist()[0]) <= {0.0}
-    far = WorldGraphL(WGParams(recognition_radius=float("inf")), 400)
+    far = WorldGraphL(WGParams(recognition_radius=1e6), 400)
     far.update(A, 2, True, (0, 0))
     far.mark(2, A)
     far.update(B, 2, True, (0, 1))
@@ -131,7 +131,7 @@ def test_world_graph_tells_apart_far_places_with_the_same_view():
     wg.mark(2, A)
     assert wg.update(A, 2, False, (0, 2.5)) == 2     # along the same corridor: node 2
     assert set(wg.nodes[0].places.round(3).tolist()[0]) <= {0.0}
-    far = WorldGraphL(WGParams(recognition_radius=float("inf")), 400)
+    far = WorldGraphL(WGParams(recognition_radius=1e6), 400)
     far.update(A, 2, True, (0, 0))
     far.mark(2, A)
     far.update(B, 2, True, (0, 1))

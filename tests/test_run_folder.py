@@ -234,7 +234,7 @@ def test_old_checkpoint_folders_and_temp_files_are_cleaned(tmp_path, ref):
     (lambda d: _runner(d, phase_nodes=[1]), "damaged runner.json"),
     (lambda d: _model_json(d, "[1, 2]"), "holds no table"),
     (lambda d: ((d / "checkpoint.json").unlink(), (d / "checkpoint.json").mkdir()),
-     "is not a file"),
+     "not a regular file"),
     (lambda d: (d / "checkpoint.json").write_bytes(b"\x00\xff"), "unreadable"),
 ])
 def test_damaged_run_files_give_one_line(tmp_path, capsys, ref, damage, needle):

@@ -48,9 +48,11 @@ def route_places(maze: MazeConfig, target: str) -> list[str]:
     """The places from the start to ``target``, along the maze's links (fewest links)."""
     layout = maze.layout_maze
     start = maze.start_place or layout.start
-    if target not in layout.place_names or layout.place(target).kind != "end":
-        ends = ", ".join(p.name for p in layout.ends)
-        raise UserError(f"--route {target}: not an arm end of this maze; use one of: {ends}")
+    if target not in layout.place_names or layout.place(target).kind != "end" or \
+            target == start:
+        ends = ", ".join(p.name for p in layout.ends if p.name != start)
+        what = "the start itself" if target == start else "not an arm end of this maze"
+        raise UserError(f"--route {target}: {what}; use one of: {ends}")
     nbrs: dict[str, list[str]] = {}
     for link in layout.links:
         nbrs.setdefault(link.a, []).append(link.b)

@@ -58,6 +58,8 @@ def read_toml(path: str | Path) -> dict[str, Any]:
         raise UserError(f"config file '{p}' is not valid TOML: {exc}") from None
     except RecursionError:
         raise UserError(f"config file '{p}' nests too deeply to be a config") from None
+    except ValueError as exc:       # e.g. an integer too long for Python to convert
+        raise UserError(f"config file '{p}' is not a usable TOML file ({exc})") from None
 
 
 def _type_name(tp: Any) -> str:

@@ -21,11 +21,15 @@ ahead did not reach) 0. A direction is believed open when e_d >= threshold.
 A look is *conclusive* when every opening believed is seen. When it is not (an expected opening
 is missing, or nothing at all is seen, which no place of a maze offers), the rat looks again,
 facing as it does, up to ``max_looks`` looks at one place, and the model takes no step on it.
-A look that sees nothing tells nothing: it leaves the evidence as it was. With decay =
-threshold = 0.5 an opening expected but not seen is believed for one more look and closed if
-that one misses it too; an opening never expected is believed as soon as it is seen. Without
-faults the look ahead sees what the rat perceives on arrival, or less (what hides behind a
-corner), so every look is conclusive and the belief is the percept: nothing changes.
+A look that sees nothing tells nothing: it leaves the evidence as it was. With the defaults
+(decay 0.75, threshold 0.5) an opening expected but not seen is believed over two more looks
+and closed when the third misses it too (0.75, 0.56, 0.42); an opening never expected is
+believed as soon as it is seen. decay = 0 switches the module off (the paper's percept alone).
+Without faults the look ahead sees what the rat perceives on arrival, or less (what hides
+behind a corner), so every look is conclusive and the belief is the percept: nothing changes.
+
+The state (evidence, looks, expectation) lives within a trial; checkpoints are taken between
+trials, where ``reset_trial`` clears it, so a resumed run needs none of it saved.
 """
 
 from __future__ import annotations
@@ -108,6 +112,9 @@ class AffordanceEvidence:
     def __call__(self, rat: RatState) -> tuple[tuple[int, ...], bool]:
         """Take this look: (the turns believed open, whether the rat should act on it)."""
         seen = absolute_mask(rat.turns, rat.heading_index)
+        if self.decay == 0.0:                     # switched off: the paper's percept alone
+            self.evidence = seen
+            return tuple(rat.turns), True
         if seen.any():
             self.evidence = np.maximum(seen, self.decay * self._prior(rat))
         elif self._expect != IN_PLACE:

@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from perception.compass import N_DIRECTIONS as COMPASS_DIRECTIONS
-from tamwg_mj.errors import require
+from tamwg_mj.errors import check_ranges, require
 
 
 def _positive(obj: object, *names: str) -> None:
@@ -30,6 +30,31 @@ def _unit(obj: object, *names: str) -> None:
         v = getattr(obj, name)
         require(0 <= v <= 1, name, f"must be in [0, 1], got {v}")
 
+# Sane ranges: far outside the defaults, but inside them every rate, gain and width keeps the
+# model's arithmetic finite (1e300 rates overflow float32 weights; 1e-300 widths divide by 0).
+RATE = (0.0, 100.0, "")
+WIDTH = (0.01, 1000.0, "cells")
+GAIN = (0.0, 1e6, "")
+SANE_RANGES: dict[str, dict[str, tuple[float, float, str]]] = {
+    "DriveParams": {"max_hunger": (1e-6, 1e6, "")},
+    "FDLParams": {"learning_rate": RATE, "connectivity": (1e-3, 1.0, "")},
+    "SchemaParams": {"affordance_sigma": WIDTH, "landmark_sigma": WIDTH, "drl_sigma": WIDTH,
+                     "landmark_max_distance": (0.01, 1e4, "m")},
+    "TAMParams": {"critic_rate": RATE, "actor_rate": RATE, "food_seen_reward": GAIN,
+                  "no_food_penalty": GAIN, "re_sigma": WIDTH, "weight_limit": (1e-6, 1e6, "")},
+    "WGParams": {"critic_rate": RATE, "actor_rate": RATE, "node_rate": RATE, "re_sigma": WIDTH,
+                 "weight_limit": (1e-6, 1e6, ""), "path_depth": (1, 64, "nodes"),
+                 "recognition_radius": (1e-3, 1e6, "m")},
+    "ActionParams": {"stimulus_gain": GAIN, "stimulus_sigma": WIDTH, "noise_tam": GAIN,
+                     "noise_wg": GAIN, "step_length": (1e-3, 100.0, "m"),
+                     "stop_distance": (0.0, 100.0, "m"), "min_step": (0.0, 100.0, "m")},
+}
+
+
+def _sane(obj: object) -> None:
+    check_ranges(obj, SANE_RANGES[type(obj).__name__])
+
+
 N_CELLS = 80          # [P] cells of every linear perceptual schema
 N_DIRECTIONS = COMPASS_DIRECTIONS   # [P] the eight directions the rat can point to
 
@@ -45,6 +70,7 @@ class DriveParams:
     incentive: float = 0.15      # i, registered when food is perceived [V 7]
 
     def __post_init__(self) -> None:
+        _sane(self)
         require(self.max_hunger > 0, "max_hunger", "must be > 0")
         require(0 <= self.initial <= self.max_hunger, "initial", "must be in [0, max_hunger]")
         for name in ("alpha", "reduction", "incentive"):
@@ -63,6 +89,7 @@ class FDLParams:
     learning_rate: float = 0.001  # [V 3] normalised Hebbian rate
 
     def __post_init__(self) -> None:
+        _sane(self)
         require(self.neighbourhoods >= 1, "neighbourhoods", "must be >= 1")
         require(self.units % self.neighbourhoods == 0, "units",
                 "must be a multiple of neighbourhoods")
@@ -85,11 +112,12 @@ class SchemaParams:
     # carries the affordance state, which the paper says decides places (its Fig. 9b-9e).
     ipcl_gains: tuple[float, float, float] = (1.0, 0.1, 0.1)  # walls, path int., landmarks [D]
     # AffordanceEvidence [D], our addition (docs/model.md): openings believed over looks.
-    affordance_decay: float = 0.5       # evidence kept of an opening expected but not seen now; 0: the percept alone [D]
+    affordance_decay: float = 0.75      # evidence kept of an opening expected but not seen now; 0: the percept alone [D]
     affordance_threshold: float = 0.5   # evidence at which a direction is believed open [D]
     affordance_max_looks: int = 4       # looks at one place while they miss what the rat expected [D]
 
     def __post_init__(self) -> None:
+        _sane(self)
         require(0 <= self.affordance_decay < 1, "affordance_decay",
                 f"must be in [0, 1), got {self.affordance_decay}")
         require(0 < self.affordance_threshold <= 1, "affordance_threshold",
@@ -97,8 +125,9 @@ class SchemaParams:
         require(self.affordance_max_looks >= 1, "affordance_max_looks",
                 f"must be >= 1, got {self.affordance_max_looks}")
         require(self.drl_size >= 20, "drl_size", f"must be >= 20 cells, got {self.drl_size}")
-        require(all(g >= 0 for g in self.ipcl_gains) and any(g > 0 for g in self.ipcl_gains),
-                "ipcl_gains", "must be >= 0, and not all 0")
+        gains = self.ipcl_gains
+        require(all(0 <= g <= 1e6 for g in gains) and any(g > 0 for g in gains),
+                "ipcl_gains", "must be in [0, 1e6], and not all 0")
         _positive(self, "affordance_sigma", "landmark_sigma", "landmark_max_distance", "drl_sigma")
 
 
@@ -117,6 +146,7 @@ class TAMParams:
     weight_limit: float = 1.5     # actor weights stay in [-limit, limit] [D]
 
     def __post_init__(self) -> None:
+        _sane(self)
         require(0 < self.similarity <= 1, "similarity", "must be in (0, 1]")
         _non_negative(self, "critic_rate", "actor_rate", "food_seen_reward", "no_food_penalty")
         _unit(self, "gamma", "trace_decay")
@@ -141,6 +171,7 @@ class WGParams:
     recognition_radius: float = 0.75  # m: a place is recognised only within this of where it was (odometry) [D]
 
     def __post_init__(self) -> None:
+        _sane(self)
         require(0 < self.similarity <= 1, "similarity", "must be in (0, 1]")
         require(self.recognition_radius > 0, "recognition_radius",
                 f"must be > 0 m (a large value, e.g. 1000: no gate), got {self.recognition_radius}")
@@ -165,6 +196,7 @@ class ActionParams:
     min_step: float = 0.1         # m; shorter moves are not made [D]
 
     def __post_init__(self) -> None:
+        _sane(self)
         _positive(self, "step_length", "stimulus_sigma")
         _non_negative(self, "stimulus_gain", "noise_tam", "noise_wg", "stop_distance", "min_step")
 

@@ -7,8 +7,8 @@ counters, the random generator's state), each atomically (a temporary file, then
 
 from __future__ import annotations
 
-import io
 import dataclasses
+import io
 import json
 import zipfile
 from pathlib import Path
@@ -17,11 +17,13 @@ from typing import Any
 import numpy as np
 
 from tamwg_mj.errors import UserError
-from tamwg_mj.files import atomic_write_bytes
+from tamwg_mj.files import atomic_write_bytes, parse_json, read_regular
 from tamwg_mj.model.params import N_DIRECTIONS
 from tamwg_mj.model.world_graph import Arc, Node
 
 FORMAT_VERSION = 2
+MAX_META_BYTES = 64 * 2**20          # model.json: parameters and counters, a few kB
+MAX_MODEL_FILE_BYTES = 3 * 2**30     # model.npz: the config refuses models over 2 GiB
 
 
 def _plain(params: Any) -> Any:
@@ -100,8 +102,9 @@ def read_saved(folder: str | Path) -> tuple[dict[str, np.ndarray], dict[str, Any
     """Read a saved state; a missing file or another format version is a UserError."""
     folder = Path(folder)
     try:
-        meta = json.loads((folder / "model.json").read_text())
-        with np.load(folder / "model.npz", allow_pickle=False) as data:
+        meta = parse_json(read_regular(folder / "model.json", MAX_META_BYTES))
+        blob = read_regular(folder / "model.npz", MAX_MODEL_FILE_BYTES)
+        with np.load(io.BytesIO(blob), allow_pickle=False) as data:
             arrays = {k: data[k] for k in data.files}
     except FileNotFoundError as exc:
         raise UserError(f"saved model '{exc.filename}' not found: give the folder that "

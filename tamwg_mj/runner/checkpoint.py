@@ -21,11 +21,12 @@ from pathlib import Path
 from typing import Any
 
 from tamwg_mj.errors import UserError
-from tamwg_mj.files import atomic_write_bytes
+from tamwg_mj.files import atomic_write_bytes, parse_json, read_regular
 from tamwg_mj.model.state_io import check_compatible, read_saved, restore_agent, save_agent
 from tamwg_mj.runner.runfolder import CHECKPOINT_NAME, child, remove_entry
 
 FORMAT_VERSION = 2
+MAX_JSON_BYTES = 2**20      # checkpoint.json and runner.json hold a few hundred bytes
 POINTER = "checkpoint.json"
 
 
@@ -97,8 +98,8 @@ def read_checkpoint(run_dir: Path, agent: Any, run_id: str) -> RunState:
         raise UserError(f"checkpoint pointer '{pointer_path}' is not a file: the run folder "
                         "is damaged; start the run again with --force")
     try:
-        pointer = json.loads(pointer_path.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError, OSError):
+        pointer = parse_json(read_regular(pointer_path, MAX_JSON_BYTES))
+    except (ValueError, OSError):
         raise UserError(f"checkpoint pointer '{pointer_path}' is unreadable: the run folder is "
                         "damaged; start the run again with --force") from None
     if not isinstance(pointer, dict):
@@ -110,8 +111,8 @@ def read_checkpoint(run_dir: Path, agent: Any, run_id: str) -> RunState:
                         f"{FORMAT_VERSION}: rerun the experiment")
     folder = child(run_dir, pointer.get("folder"), "checkpoint pointer")
     try:
-        runner = json.loads((folder / "runner.json").read_text())
-    except (FileNotFoundError, IsADirectoryError, json.JSONDecodeError, UnicodeDecodeError):
+        runner = parse_json(read_regular(folder / "runner.json", MAX_JSON_BYTES))
+    except (ValueError, OSError):
         raise UserError(f"checkpoint '{folder}' lacks a readable runner.json: the run folder "
                         "is damaged; start the run again with --force") from None
     if not isinstance(runner, dict) or runner.get("format_version") != FORMAT_VERSION:

@@ -24,8 +24,8 @@ from tamwg_mj.config.dump import to_toml
 from tamwg_mj.config.loader import to_dict
 from tamwg_mj.config.run import PhaseConfig, RunConfig, load_run_config
 from tamwg_mj.errors import UserError
+from tamwg_mj.files import atomic_write_bytes, parse_json, read_regular
 from tamwg_mj.model.agent import TamWgAgent
-from tamwg_mj.files import atomic_write_bytes
 from tamwg_mj.runner.checkpoint import (POINTER, RunState, has_checkpoint, read_checkpoint,
                                         run_identity, write_checkpoint)
 from tamwg_mj.runner.runfolder import RunFolder
@@ -38,6 +38,8 @@ CONFIG_FILE = "config.toml"
 # Writes that fail for want of space or a file-size limit: the run stops, resumable.
 DISK_FULL = (errno.ENOSPC, errno.EFBIG, errno.EDQUOT)
 TRIALS_FILE = "trials.jsonl"
+SUMMARY_FILE = "summary.json"
+MAX_TRIALS_BYTES = 2**30   # 100000 trials of a few hundred bytes each fit many times over
 
 
 def make_world(cfg: RunConfig) -> TrialWorld:
@@ -66,7 +68,7 @@ _JSON_TYPES = {"str": str, "int": int, "bool": bool, "float": (int, float),
 def _record(line: str) -> TrialRecord | None:
     """A trial record from one line of trials.jsonl, or None when the line is damaged."""
     try:
-        data = json.loads(line)
+        data = parse_json(line)
     except ValueError:
         return None
     if not isinstance(data, dict) or set(data) != set(_RECORD_FIELDS):
@@ -84,7 +86,8 @@ def _record(line: str) -> TrialRecord | None:
 def _read_trials(path: Path, keep: int) -> list[TrialRecord]:
     """The first ``keep`` trial records of trials.jsonl (later lines are a cut-off trial)."""
     try:
-        lines = path.read_bytes().decode("utf-8").splitlines() if path.exists() else []
+        lines = read_regular(path, MAX_TRIALS_BYTES).decode("utf-8").splitlines() \
+            if path.exists() else []
     except (OSError, UnicodeDecodeError):
         lines = None
     if lines is None or len(lines) < keep:
@@ -169,7 +172,7 @@ def _begin(cfg: RunConfig, out_dir: Path, folder: RunFolder, agent: TamWgAgent, 
     run_id = run_identity(text)
     trials_path = out_dir / TRIALS_FILE
     if resume:
-        folder.refuse_links((CONFIG_FILE, TRIALS_FILE, POINTER))
+        folder.refuse_links((CONFIG_FILE, TRIALS_FILE, POINTER, SUMMARY_FILE))
         folder.clean_temps()
         saved = resume_config(out_dir)
         if run_identity(to_toml(saved, "tamwg-mj run config")) != run_id:
@@ -248,7 +251,7 @@ def _run_locked(cfg: RunConfig, out_dir: Path, folder: RunFolder, world: TrialWo
     summary = summarise(records, cfg, state.phase_nodes,
                         wall_time_s=prior_wall + time.perf_counter() - wall0, config=to_dict(cfg))
     summary["resumed_at_trial"] = resumed_at
-    atomic_write_bytes(out_dir / "summary.json", (json.dumps(
+    atomic_write_bytes(out_dir / SUMMARY_FILE, (json.dumps(
         finite_json(summary), indent=2, sort_keys=True, allow_nan=False) + "\n").encode())
     return summary
 

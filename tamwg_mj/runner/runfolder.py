@@ -121,9 +121,14 @@ class RunFolder:
                 remove_entry(self.path / name)
 
     def refuse_links(self, names: Iterable[str]) -> None:
-        """A resumed run reads its own files: none of them may be a symlink (it could point
-        out of the folder)."""
+        """A resumed run reads and replaces its own files: none of them may be a symlink (it
+        could point out of the folder) or anything but a regular file (a FIFO would block
+        the reader, a folder cannot be replaced)."""
         for name in names:
-            if (self.path / name).is_symlink():
-                raise UserError(f"'{self.path / name}' is a symbolic link, not a file of this "
+            p = self.path / name
+            if p.is_symlink():
+                raise UserError(f"'{p}' is a symbolic link, not a file of this "
+                                f"{self.what}: remove it, or start again with --force")
+            if p.exists() and not p.is_file():
+                raise UserError(f"'{p}' is not a regular file, not a file of this "
                                 f"{self.what}: remove it, or start again with --force")
