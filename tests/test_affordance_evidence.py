@@ -102,3 +102,27 @@ def test_a_new_trial_forgets():
     moved_along_corridor(ev)
     ev.reset_trial()
     assert ev(look((180,), y=0.5)) == ((180,), True)
+
+
+def test_the_way_it_came_is_expected_after_a_move():
+    ev = AffordanceEvidence(SchemaParams())
+    here = look((0, 180))                       # no look ahead at all
+    ev(here)
+    ev.expect(here, 0, NORTH, 0.5)
+    assert ev(look((0,), y=0.5)) == ((0, 180), False)         # the way back hidden: look again
+
+
+def test_an_unexpected_dead_end_is_looked_at_twice_an_expected_one_once():
+    ev = AffordanceEvidence(SchemaParams())
+    here = look((0, 180))
+    ev(here)
+    ev.expect(here, 0, NORTH, 0.5)              # nothing seen ahead: no dead end expected
+    assert ev(look((180,), y=0.5)) == ((180,), False)
+    assert ev(look((180,), y=0.5)) == ((180,), True)
+    end = 1 << 4                                # only the way back, seen from afar
+    here = look((0, 180), ahead={0: (Stretch(0.0, 0.4, CORRIDOR, True),
+                                     Stretch(0.4, 0.6, end, True))})
+    ev.reset_trial()
+    ev(here)
+    ev.expect(here, 0, NORTH, 0.5)
+    assert ev(look((180,), y=0.5)) == ((180,), True)

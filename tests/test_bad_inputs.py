@@ -60,6 +60,14 @@ def test_non_finite_numbers_are_refused_for_every_float_key(tmp_path, capsys, va
     ("[model.schema]\ndrl_size = 600\n", "GiB"),
     ("seed = 99999999999999999999999\n", "64-bit"),
     ("[trial]\nmax_decisions = 100000000\n", "max_decisions"),
+    ("[model.fdl]\nlearning_rate = 1e300\n", "learning_rate"),
+    ("[model.tam]\ncritic_rate = 1e300\n", "critic_rate"),
+    ("[model.schema]\ndrl_sigma = 1e-300\n", "drl_sigma"),
+    ("[model.schema]\nipcl_gains = [1e308, 1.0, 1.0]\n", "ipcl_gains"),
+    ("[model.wg]\npath_depth = 1000000\n", "path_depth"),
+    ("[model.action]\nnoise_tam = 1e300\n", "noise_tam"),
+    ("[model.tam]\ncritic_rate = " + "9" * 5000 + "\n", "not a usable TOML"),
+    ("seed = " + "9" * 5000 + "\n", "not a usable TOML"),
     ('[[phase]]\nname = "a\\nb"\n', "control character"),
     ('[[phase]]\nname = "tab\\there"\n', "control character"),
     ('[[phase]]\nname = " padded"\n', "leading or trailing"),
@@ -124,6 +132,31 @@ def test_odd_paths_give_one_line(tmp_path, capsys, monkeypatch):
         raise PermissionError(13, "Permission denied", str(self))
     monkeypatch.setattr(Path, "open", denied)
     _refused(capsys, ["config", "--config", str(readable)], "Permission denied")
+
+
+def test_every_model_float_is_bounded(tmp_path, capsys):
+    """1e300 overflows the float32 weights (and 1e-300 widths divide by zero): every float of
+    the model has a sane upper bound, refused in one line."""
+    for key in [k for k in FLOAT_KEYS if k.startswith("model.")]:
+        path = tmp_path / "c.toml"
+        path.write_text(_toml(key, "1e300"))
+        _refused(capsys, ["config", "--config", str(path)], key.rpartition(".")[2])
+
+
+@pytest.mark.parametrize("cmd", [["run", "--out"], ["run", "--resume"], ["build-assets", "--out"],
+                                 ["drive", "--route", "left", "--out"]])
+def test_paths_the_system_refuses_give_one_line(tmp_path, capsys, monkeypatch, cmd):
+    monkeypatch.chdir(tmp_path)
+    cfg = tmp_path / "k.toml"
+    cfg.write_text('world = "kinematic"\n' + SHORT)
+    extra = [] if "--resume" in cmd else ["--config", str(cfg)]
+    line = _refused(capsys, [*cmd, "x" * 300, *extra])
+    assert "too long" in line
+
+
+def test_drive_to_the_start_itself_is_refused(tmp_path, capsys):
+    _refused(capsys, ["drive", "--route", "base", "--out", str(tmp_path / "d")],
+             "the start itself")
 
 
 @pytest.mark.parametrize("args,needle", [

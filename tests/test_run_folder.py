@@ -236,6 +236,15 @@ def test_old_checkpoint_folders_and_temp_files_are_cleaned(tmp_path, ref):
     (lambda d: ((d / "checkpoint.json").unlink(), (d / "checkpoint.json").mkdir()),
      "not a regular file"),
     (lambda d: (d / "checkpoint.json").write_bytes(b"\x00\xff"), "unreadable"),
+    (lambda d: (d / "checkpoint.json").write_text("[" * 100000 + "]" * 100000), "unreadable"),
+    (lambda d: (d / "checkpoint.json").write_text('{"format_version": ' + "9" * 5000 + "}"),
+     "unreadable"),
+    (lambda d: _runner_text(d, '{"format_version": 2, "state": ' + "[" * 50000 + "]" * 50000 +
+                            "}"), "lacks a readable runner.json"),
+    (lambda d: ((d / "summary.json").unlink(), (d / "summary.json").mkdir()),
+     "not a regular file"),
+    (lambda d: _outside_link(d, "model.npz"), "symbolic link"),
+    (lambda d: _outside_link(d, "model.json"), "symbolic link"),
 ])
 def test_damaged_run_files_give_one_line(tmp_path, capsys, ref, damage, needle):
     damage(ref)
@@ -257,6 +266,30 @@ def _runner(d: Path, **changes) -> None:
 
 def _model_json(d: Path, text: str) -> None:
     (_ckpt(d) / "model.json").write_text(text)
+
+
+def _runner_text(d: Path, text: str) -> None:
+    (_ckpt(d) / "runner.json").write_text(text)
+
+
+def _outside_link(d: Path, name: str) -> None:
+    """The checkpoint's file moved out of the run folder, a symlink left in its place."""
+    outside = d.parent / f"outside-{name}"
+    (_ckpt(d) / name).rename(outside)
+    (_ckpt(d) / name).symlink_to(outside)
+
+
+@pytest.mark.parametrize("name", ["model.npz", "model.json", "runner.json", "TRIALS"])
+def test_a_fifo_in_the_run_folder_gives_one_line_not_a_hang(tmp_path, ref, name):
+    """Opening a FIFO blocks until someone writes to it: the readers never open one."""
+    target = ref / "trials.jsonl" if name == "TRIALS" else _ckpt(ref) / name
+    target.unlink()
+    os.mkfifo(target)
+    proc = subprocess.run([sys.executable, "-m", "tamwg_mj.cli", "run", "--resume", str(ref),
+                           "--quiet"], capture_output=True, text=True, timeout=120)
+    err = proc.stderr.strip().splitlines()
+    assert proc.returncode == 2 and len(err) == 1, err
+    assert any(w in err[0] for w in ("not a regular file", "unreadable", "lacks a readable")), err
 
 
 # --- full disks and file-size limits -----------------------------------------------------

@@ -98,16 +98,21 @@ class AffordanceEvidence:
         self.looks = 0
         self._expect = None
 
-    def _prior(self, rat: RatState) -> np.ndarray:
+    def _prior(self, rat: RatState) -> tuple[np.ndarray, np.ndarray]:
+        """(what the rat expects of this look, what the look ahead alone saw there)."""
         exp = self._expect
         if exp == IN_PLACE:
-            return self.evidence
+            return self.evidence, self.evidence
         if exp is None or isinstance(exp, str):
-            return np.zeros(N_DIRECTIONS)
+            return np.zeros(N_DIRECTIONS), np.zeros(N_DIRECTIONS)
         stretches, heading, direction, (x0, y0) = exp
         a = math.radians(45.0 * direction)
         travelled = (rat.x - x0) * math.cos(a) + (rat.y - y0) * math.sin(a)
-        return landing_mask(stretches, heading, travelled)
+        ahead = landing_mask(stretches, heading, travelled)
+        prior = ahead.copy()
+        if travelled > 0:
+            prior[(direction + N_DIRECTIONS // 2) % N_DIRECTIONS] = 1.0   # the way it came
+        return prior, ahead
 
     def __call__(self, rat: RatState) -> tuple[tuple[int, ...], bool]:
         """Take this look: (the turns believed open, whether the rat should act on it)."""
@@ -115,14 +120,21 @@ class AffordanceEvidence:
         if self.decay == 0.0:                     # switched off: the paper's percept alone
             self.evidence = seen
             return tuple(rat.turns), True
+        prior, ahead = self._prior(rat)
+        after_move = isinstance(self._expect, tuple)
         if seen.any():
-            self.evidence = np.maximum(seen, self.decay * self._prior(rat))
+            self.evidence = np.maximum(seen, self.decay * prior)
         elif self._expect != IN_PLACE:
-            self.evidence = self._prior(rat)      # nothing seen: no evidence either way
+            self.evidence = prior                 # nothing seen: no evidence either way
         self._expect = IN_PLACE                   # a look again is taken from here
         self.looks += 1
         believed = self.evidence >= self.threshold
         conclusive = seen.any() and not np.any(believed & (seen == 0))
+        # A dead end (one way only) met after a move that did not expect it is looked at again:
+        # a false one turns the rat back mid-corridor, and every place on the way back is new.
+        if conclusive and after_move and seen.sum() == 1 and \
+                not np.array_equal(ahead > 0, seen > 0):
+            conclusive = False
         return relative_turns(believed, rat.heading_index), conclusive or \
             self.looks >= self.max_looks
 
@@ -134,5 +146,4 @@ class AffordanceEvidence:
             self._expect = IN_PLACE
             return
         stretches = tuple(rat.ahead.get(turn, ()))
-        self._expect = (stretches, rat.heading_index, direction, (rat.x, rat.y)) \
-            if stretches else None
+        self._expect = (stretches, rat.heading_index, direction, (rat.x, rat.y))
