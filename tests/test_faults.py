@@ -67,3 +67,29 @@ def test_physics_loop_survives_heavy_faults(tmp_path):
         f.split(":")[0] for f in s.percept.flags))
     assert summary["totals"]["trials"] >= 3
     assert "black_frame" in flags
+
+
+def _heading_errors(tmp_path, heading_from_walls: bool) -> list[float]:
+    """|believed - true heading| at every decision of a short run at the high fault level."""
+    cfg = load_run_config(None, {"world": "physics", "seed": 3})
+    cfg = dataclasses.replace(
+        cfg, phase=(PhaseConfig("habituation", 4, "none"),),
+        robot=dataclasses.replace(cfg.robot, heading_from_walls=heading_from_walls),
+        faults=FaultConfig(range_noise_sigma=0.05, range_dropout_prob=0.15, wheel_slip=0.08))
+    errs: list[float] = []
+    run_experiment(cfg, tmp_path / str(heading_from_walls), on_step=lambda s, d, a: errs.append(
+        abs((s.odometry[2] - s.true_pose[2] + 180.0) % 360.0 - 180.0)))
+    return errs
+
+
+@pytest.mark.render
+def test_the_walls_correct_the_slipping_heading_through_noisy_ranges(tmp_path):
+    """Wheel slip turns every turn into a heading error (14 degrees sigma over 180 degrees at
+    slip 0.08); the walls, fitted through 5 cm range noise, keep the believed heading within
+    a few degrees (perception/wall_compass.py); without the compass the error grows turn by
+    turn (the slip restarts at every trial)."""
+    with_walls = np.array(_heading_errors(tmp_path, True))
+    without = np.array(_heading_errors(tmp_path, False))
+    assert with_walls.max() < 5.0, with_walls.max()            # measured 2.9 (mean 0.7)
+    assert without.max() > 2 * with_walls.max() and without.mean() > 2 * with_walls.mean(), \
+        (without.max(), without.mean())                          # measured 8.3 (mean 1.9)

@@ -155,10 +155,12 @@ class _Crash(Exception):
 @pytest.mark.render
 def test_physics_run_interrupted_then_resumed_equals_uninterrupted(tmp_path):
     """The physics world reseeds its sensor noise per (seed, trial): a resumed run draws the
-    same noise as an uninterrupted one."""
+    same noise as an uninterrupted one (at the high fault level, where the rat looks again and
+    the walls correct the slipping heading: that state lives within a trial)."""
     cfg_path = tmp_path / "c.toml"
     cfg_path.write_text(_short_config(tmp_path, "physics").read_text() +
-                        "[faults]\nrange_noise_sigma = 0.01\nwheel_slip = 0.02\n")
+                        "[faults]\nrange_noise_sigma = 0.05\nrange_dropout_prob = 0.15\n"
+                        "camera_noise_sigma = 20.0\nblack_frame_prob = 0.15\nwheel_slip = 0.08\n")
     cfg = load_run_config(cfg_path)
     run_experiment(cfg, tmp_path / "ref")
 

@@ -42,6 +42,7 @@ class Decision:
     heading_deg: float
     displacement_m: float
     diagnostics: dict[str, object] = field(default_factory=dict)
+    look_again: bool = False    # an inconclusive look: no module stepped, the rat looks again
 
 
 class TamWgAgent:
@@ -130,7 +131,7 @@ class TamWgAgent:
             "heading_index": heading, "turns": (), "believed_turns": believed,
             "food_seen": False,
         }
-        return Decision(0.0, direction_to_heading(heading), 0.0, diagnostics)
+        return Decision(0.0, direction_to_heading(heading), 0.0, diagnostics, look_again=True)
 
     def reinforcement(self, food_seen: bool, ate: bool, reward: float, level: float) -> float:
         """Positive when the last movement let the rat perceive (or eat) food, else negative."""

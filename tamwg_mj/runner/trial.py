@@ -90,9 +90,11 @@ def run_trial(world: TrialWorld, agent: TamWgAgent, maze: MazeConfig, phase: Pha
             if sensed.food_eaten:
                 outcome, rewarded = "food", True
                 break
+            # A dead end ends the trial once the rat takes it as one: not on a look it repeats
+            # (under sensor faults a dead end it did not expect is looked at again).
             moved = decisions > 1
-            if moved and trial_cfg.end_at == "dead_end" and perceives_dead_end(sensed.percept,
-                                                                              depth):
+            if moved and not decision.look_again and trial_cfg.end_at == "dead_end" and \
+                    perceives_dead_end(sensed.percept, depth):
                 outcome = "arm_end"
                 near = layout.nearest_end(x, y, within=layout.corridor_width)
                 end_place = near.name if near is not None else "none"
