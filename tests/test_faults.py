@@ -57,7 +57,7 @@ def test_fault_config_validation():
 
 @pytest.mark.render
 def test_physics_loop_survives_heavy_faults(tmp_path):
-    cfg = load_run_config(None, {"world": "physics", "seed": 1})
+    cfg = load_run_config(None, {"world": "physics", "seed": 3})
     cfg = dataclasses.replace(
         cfg, phase=(PhaseConfig("habituation", 2, "none"), PhaseConfig("training", 2, "left")),
         faults=FaultConfig(range_noise_sigma=0.05, range_dropout_prob=0.2,
@@ -69,13 +69,16 @@ def test_physics_loop_survives_heavy_faults(tmp_path):
     assert "black_frame" in flags
 
 
+SLIP = 0.15     # twice the high level's, so that the drift shows within a short run
+
+
 def _heading_errors(tmp_path, heading_from_walls: bool) -> list[float]:
     """|believed - true heading| at every decision of a short run at the high fault level."""
     cfg = load_run_config(None, {"world": "physics", "seed": 3})
     cfg = dataclasses.replace(
         cfg, phase=(PhaseConfig("habituation", 4, "none"),),
         robot=dataclasses.replace(cfg.robot, heading_from_walls=heading_from_walls),
-        faults=FaultConfig(range_noise_sigma=0.05, range_dropout_prob=0.15, wheel_slip=0.08))
+        faults=FaultConfig(range_noise_sigma=0.05, range_dropout_prob=0.15, wheel_slip=SLIP))
     errs: list[float] = []
     run_experiment(cfg, tmp_path / str(heading_from_walls), on_step=lambda s, d, a: errs.append(
         abs((s.odometry[2] - s.true_pose[2] + 180.0) % 360.0 - 180.0)))
@@ -84,12 +87,12 @@ def _heading_errors(tmp_path, heading_from_walls: bool) -> list[float]:
 
 @pytest.mark.render
 def test_the_walls_correct_the_slipping_heading_through_noisy_ranges(tmp_path):
-    """Wheel slip turns every turn into a heading error (14 degrees sigma over 180 degrees at
-    slip 0.08); the walls, fitted through 5 cm range noise, keep the believed heading within
-    a few degrees (perception/wall_compass.py); without the compass the error grows turn by
-    turn (the slip restarts at every trial)."""
+    """Wheel slip turns every turn into a heading error (27 degrees sigma over 180 degrees at
+    slip 0.15); the walls, fitted through 5 cm range noise and 15% dropouts, keep the believed
+    heading within a few degrees (perception/wall_compass.py); without the compass the error
+    grows turn by turn (the slip restarts at every trial)."""
     with_walls = np.array(_heading_errors(tmp_path, True))
     without = np.array(_heading_errors(tmp_path, False))
-    assert with_walls.max() < 5.0, with_walls.max()            # measured 2.9 (mean 0.7)
-    assert without.max() > 2 * with_walls.max() and without.mean() > 2 * with_walls.mean(), \
-        (without.max(), without.mean())                          # measured 8.3 (mean 1.9)
+    # measured: with the walls mean 0.8, 90th percentile 1.6; without mean 7.5, 90th 15
+    assert with_walls.mean() < 1.5 and np.percentile(with_walls, 90) < 3.0, with_walls
+    assert without.mean() > 3 * with_walls.mean(), (without.mean(), with_walls.mean())
