@@ -60,3 +60,20 @@ def test_displacement_stops_short_of_the_wall():
     f = _mot()([0, 180], 2, np.zeros(8), np.zeros(8), None, 1.0)
     assert sel(f, [0, 180], {0: 0.6, 180: 2.0}, 2).displacement_m == 0.35
     assert sel(f, [0, 180], {0: 0.3, 180: 2.0}, 2).displacement_m == 0.0
+
+
+@pytest.mark.parametrize("lesion,cut,kept", [("wg", "re_wg", "re_tam"), ("tam", "re_tam", "re_wg")])
+def test_a_lesion_cuts_one_learners_term_and_its_noise(lesion, cut, kept):
+    tam, wg = np.zeros(8), np.zeros(8)
+    tam[4], wg[0] = 0.7, 0.4
+    args = ([90, -90, 180], 2, tam, wg, None, 0.8)
+    intact = _mot(noise=0.2, seed=3)(*args)
+    m = MotivationalS(ActionParams(noise_tam=0.2, noise_wg=0.2), TAMParams(), WGParams(), 2.0,
+                      np.random.default_rng(3), lesion)
+    f = m(*args)
+    noise = "noise_" + cut.split("_")[1]
+    assert not getattr(f, cut).any() and not getattr(f, noise).any()
+    assert np.array_equal(getattr(f, kept), getattr(intact, kept))
+    other = "noise_" + kept.split("_")[1]
+    assert np.array_equal(getattr(f, other), getattr(intact, other))    # the same noise draws
+    assert np.allclose(f.total, intact.total - getattr(intact, cut) - getattr(intact, noise))

@@ -86,7 +86,7 @@ class TamWgAgent:
         self.PlaceCellL = fdl("PlaceCellL", 3 * f.units)
         self.WorldGraphL = WorldGraphL(params.wg, f.units)
         self.MotivationalS = MotivationalS(params.action, params.tam, params.wg,
-                                           s.affordance_sigma, self.rng)
+                                           s.affordance_sigma, self.rng, params.lesion)
         self.ActionSelectionS = ActionSelectionS(params.action)
         self.trial_step = 0
 

@@ -8,6 +8,7 @@ says why).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Literal
 
 from perception.compass import N_DIRECTIONS as COMPASS_DIRECTIONS
 from tamwg_mj.errors import check_ranges, require
@@ -205,6 +206,9 @@ class ActionParams:
 class ModelParams:
     """All model parameters; a [model] table in the run config overrides any of them."""
 
+    # Guazzelli's lesions: "wg" cuts the world graph's RE_WG (and its noise) from action
+    # selection (the fornix lesion: TAM alone), "tam" cuts RE_TAM (and its noise).
+    lesion: Literal["none", "wg", "tam"] = "none"  # none; wg: TAM alone (fornix lesion, no RE_WG); tam: the world graph alone (no RE_TAM)
     drive: DriveParams = field(default_factory=DriveParams)
     fdl: FDLParams = field(default_factory=FDLParams)
     schema: SchemaParams = field(default_factory=SchemaParams)
