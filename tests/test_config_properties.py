@@ -9,7 +9,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from tamwg_mj.cli import main
-from tamwg_mj.config.dump import _value, iter_keys, to_toml
+from tamwg_mj.config.dump import iter_keys, to_toml, toml_value
 from tamwg_mj.config.run import PhaseConfig, load_run_config
 from tamwg_mj.errors import UserError
 
@@ -38,10 +38,10 @@ def _toml_with(edits: dict[str, object]) -> str:
         tables.setdefault(table, {})[name] = value
     lines = []
     for name, value in tables.pop("", {}).items():
-        lines.append(f"{name} = {_value(value)}")
+        lines.append(f"{name} = {toml_value(value)}")
     for table, items in tables.items():
         lines.append(f"[{table}]")
-        lines += [f"{k} = {_value(v)}" for k, v in items.items()]
+        lines += [f"{k} = {toml_value(v)}" for k, v in items.items()]
     # A short protocol, so that a valid config "starts" within a test's time.
     lines += ['[[phase]]', 'name = "check"', 'trials = 1', 'food = "left"']
     return "\n".join(lines) + "\n"
@@ -142,8 +142,8 @@ def test_any_name_is_refused_in_one_line_or_written_back_as_itself(tmp_path, cap
     """Phase and post names: a name the loader takes goes into config.toml as TOML that
     reads back as the same name (so --resume works); any other gives one line."""
     path = tmp_path / "n.toml"
-    path.write_text(f"[[phase]]\nname = {_value(name)}\n"
-                    f"[[maze.posts]]\nname = {_value(post)}\nx = 1.9\ny = 3.4\n",
+    path.write_text(f"[[phase]]\nname = {toml_value(name)}\n"
+                    f"[[maze.posts]]\nname = {toml_value(post)}\nx = 1.9\ny = 3.4\n",
                     encoding="utf-8")
     try:
         cfg = load_run_config(path)

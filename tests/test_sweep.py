@@ -188,9 +188,8 @@ def test_sweep_same_whatever_jobs(tmp_path, write_toml, capsys):
 def test_failing_seed_is_reported_and_exits_nonzero(tmp_path, write_toml, monkeypatch, capsys):
     start = scheduler._start
 
-    def broken_for_seed_1(seed, out, config, world, fdl_backend, env):
-        return start(seed, out, tmp_path / "missing.toml" if seed == 1 else config, world,
-                     fdl_backend, env)
+    def broken_for_seed_1(seed, out, config, *rest):
+        return start(seed, out, tmp_path / "missing.toml" if seed == 1 else config, *rest)
     monkeypatch.setattr(scheduler, "_start", broken_for_seed_1)
     cfg = write_toml(SHORT, "short.toml")
     out = tmp_path / "sweep"

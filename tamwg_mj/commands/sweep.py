@@ -1,4 +1,5 @@
-"""``tamwg sweep``: the experiment over many seeds in parallel, aggregated with 95% intervals."""
+"""``tamwg sweep``: the experiment over many seeds in parallel, aggregated with 95% intervals;
+with ``--set``, over a grid of config settings crossed with the seeds."""
 
 from __future__ import annotations
 
@@ -9,37 +10,41 @@ import re
 import sys
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
 from tamwg_mj.commands.args import count
 from tamwg_mj.accel import check_backend
 from tamwg_mj.config.run import FDL_BACKENDS, load_run_config
 from tamwg_mj.errors import UserError
-from tamwg_mj.files import atomic_write_bytes, check_target
+from tamwg_mj.files import check_target
 from tamwg_mj.runner.runfolder import TEMP_NAME, RunFolder
+from tamwg_mj.sweep.grid import GROUPS_FILE, build_grid, is_group_name
+from tamwg_mj.sweep.outputs import AGGREGATE_FILE, FIGURES, GRID_PNG
 
-AGGREGATE_FILE = "aggregate.json"
-FIGURES = ("learning_curves.png", "world_graph_habituation.png")
 _SEED_FOLDER = re.compile(r"^seed-\d{3,}$")
 
 
 def is_sweep_own(name: str) -> bool:
-    """Is ``name`` something a sweep writes into its folder?"""
-    return name == AGGREGATE_FILE or name in FIGURES or bool(_SEED_FOLDER.match(name)) or \
-        bool(TEMP_NAME.match(name))
+    """Is ``name`` something a sweep writes into its folder (a plain sweep's or a grid's)?"""
+    return name in (AGGREGATE_FILE, GROUPS_FILE, GRID_PNG) or name in FIGURES or \
+        bool(_SEED_FOLDER.match(name)) or bool(TEMP_NAME.match(name)) or is_group_name(name)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("sweep", help="run the experiment for many seeds and aggregate",
                        description="Run the experiment once per seed, each in its own "
                        "process, into DIR/seed-NNN/; then write DIR/aggregate.json (means "
-                       "over seeds with 95%% intervals) and the figures.")
+                       "over seeds with 95%% intervals) and the figures. With --set, once "
+                       "per seed and setting, into DIR/KEY=VALUE/seed-NNN/.")
     p.add_argument("--seeds", required=True, help="seeds: A-B, N or a comma list (0-19)")
     p.add_argument("--jobs", type=count(1, 1024), default=1, help="seeds run at once (default 1)")
     p.add_argument("--out", type=Path, required=True, help="sweep folder")
     p.add_argument("--config", type=Path, help="run config TOML (default: built-in defaults)")
     p.add_argument("--world", choices=("physics", "kinematic"), help="overrides the config")
     p.add_argument("--fdl-backend", choices=FDL_BACKENDS, help="overrides the config")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=V1,V2",
+                   help="vary a config key (as `tamwg config` lists it) over TOML values, "
+                   "bare words as strings (model.lesion=none,wg); several --set cross")
     p.add_argument("--force", action="store_true", help="overwrite an existing sweep folder")
     p.add_argument("--figures-to", type=Path, help="also copy the figures into this folder")
     p.set_defaults(func=main)
@@ -51,20 +56,28 @@ def main(args: argparse.Namespace) -> int:
     seeds = parse_seeds(args.seeds)
     if args.jobs < 1:
         raise UserError(f"--jobs {args.jobs}: must be >= 1")
-    cfg = load_run_config(args.config, {"world": args.world,    # config errors before spawning
-                                        "fdl_backend": args.fdl_backend})
-    check_backend(cfg.fdl_backend)
+    flags = {"world": args.world, "fdl_backend": args.fdl_backend}
+    # Config errors before spawning: every group's config is built and checked here.
+    grid = build_grid(args.set, len(seeds), args.config, flags) if args.set else None
+    configs = grid.configs if grid else (load_run_config(args.config, flags),)
+    for backend in sorted({c.fdl_backend for c in configs}):
+        check_backend(backend)
     if args.figures_to is not None and args.figures_to.resolve() == args.out.resolve():
         raise UserError(f"--figures-to '{args.figures_to}' is the sweep folder itself, which "
                         "holds the figures already: give another folder or drop it")
     with RunFolder(args.out, own=is_sweep_own, what="sweep") as folder:
         folder.prepare_fresh(args.force)
         if args.figures_to is not None:            # checked before any seed runs
-            _check_figures_to(args.figures_to, args.force)
-        return _sweep(args, seeds, cfg)
+            names = list(FIGURES) if grid is None else [GRID_PNG] + [
+                f"{g.name}/{f}" for g in grid.groups for f in FIGURES]
+            _check_figures_to(args.figures_to, args.force, names)
+        if grid is None:
+            return _sweep(args, seeds, configs[0])
+        from tamwg_mj.sweep.grid_run import run_grid
+        return run_grid(args, seeds, grid)
 
 
-def _check_figures_to(folder: Path, force: bool) -> None:
+def _check_figures_to(folder: Path, force: bool, names: Sequence[str]) -> None:
     if folder.exists() and not folder.is_dir():
         raise UserError(f"--figures-to '{folder}' is not a folder: give a folder")
     try:
@@ -74,88 +87,31 @@ def _check_figures_to(folder: Path, force: bool) -> None:
                         "writable folder") from None
     if not os.access(folder, os.W_OK):
         raise UserError(f"--figures-to '{folder}' is not writable: give a writable folder")
-    for name in FIGURES:
+    for name in names:
+        sub = (folder / name).parent        # a grid's group figures go in a subfolder
+        if sub != folder and (sub.is_symlink() or (sub.exists() and not sub.is_dir())):
+            raise UserError(f"--figures-to: '{sub}' is not a folder tamwg can write into: "
+                            "remove it or give another --figures-to")
         check_target(folder / name, "png", force, what="figure")
 
 
 def _sweep(args: argparse.Namespace, seeds: list[int], cfg: Any) -> int:
-    from tamwg_mj.sweep.aggregate import aggregate, read_seed
-    from tamwg_mj.sweep.scheduler import SeedOutcome, run_seeds
+    from tamwg_mj.sweep.outputs import Collector, headline, timing, write_aggregate, \
+        write_figures
+    from tamwg_mj.sweep.scheduler import run_seeds
 
     wall0 = time.perf_counter()
-    results, failed = [], []
-
-    def done(o: SeedOutcome) -> None:
-        n_done = len(results) + len(failed) + 1
-        if o.ok:
-            try:
-                results.append(read_seed(o.seed, o.folder))
-            except (OSError, ValueError) as exc:
-                failed.append(o.seed)
-                print(f"sweep: seed {o.seed}: FAILED, outputs unreadable ({exc})", file=sys.stderr)
-                return
-            print(f"sweep: [{n_done}/{len(seeds)}] seed {o.seed} done in {o.wall_time_s:.1f}s"
-                  f" {_brief(results[-1].summary)}", file=sys.stderr, flush=True)
-        else:
-            failed.append(o.seed)
-            print(f"sweep: [{n_done}/{len(seeds)}] seed {o.seed} FAILED (exit {o.returncode}); "
-                  f"log {o.folder / 'worker.log'}:\n{_indent(o.log_tail())}",
-                  file=sys.stderr, flush=True)
-
+    collect = Collector(len(seeds))
     outcomes = run_seeds(seeds, args.jobs, args.out, config=args.config, world=args.world,
-                         fdl_backend=args.fdl_backend, on_done=done)
-    agg = aggregate(results, cfg.phase, cfg.world, failed)
-    agg["timing"] = {"jobs": args.jobs, "wall_time_s": round(time.perf_counter() - wall0, 3),
-                     "seed_wall_time_s": {str(o.seed): round(o.wall_time_s, 3)
-                                          for o in outcomes}}
-    atomic_write_bytes(args.out / AGGREGATE_FILE,
-                       (json.dumps(agg, indent=2, sort_keys=True) + "\n").encode())
+                         fdl_backend=args.fdl_backend, on_done=collect)
+    results, failed = collect.results.get(None, []), collect.failed.get(None, [])
+    agg = write_aggregate(args.out, results, failed, cfg,
+                          timing(args.jobs, time.perf_counter() - wall0, outcomes))
     if results:
-        _figures(agg, cfg.maze, args.out, args.figures_to)
-    print(json.dumps(_headline(agg), indent=2))
+        write_figures(agg, cfg.maze, args.out, args.figures_to)
+    print(json.dumps(headline(agg), indent=2))
     if failed:
         print(f"sweep: {len(failed)} of {len(seeds)} seeds failed: {sorted(failed)}; the "
               f"aggregate covers the other {len(results)}", file=sys.stderr)
         return 1
     return 0
-
-
-def _figures(agg: dict[str, Any], maze: Any, out: Path, copy_to: Path | None) -> None:
-    from tamwg_mj.sweep.figures import learning_curves, read_graph, world_graph
-    from tamwg_mj.sweep.scheduler import seed_dir
-    from tamwg_mj.sweep.worker import GRAPH_FILE
-
-    paths = [learning_curves(agg, out / "learning_curves.png")]
-    graphs = [(s, read_graph(seed_dir(out, s) / GRAPH_FILE)) for s in agg["seeds"]]
-    graphs = [(s, g) for s, g in graphs if g is not None]
-    if graphs:
-        seed, first = graphs[0]
-        paths.append(world_graph(first, maze, out / "world_graph_habituation.png", seed=seed,
-                                 others=[g for _, g in graphs]))
-    if copy_to is not None:
-        for p in paths:
-            atomic_write_bytes(copy_to / p.name, p.read_bytes())
-
-
-def _brief(summary: dict[str, Any]) -> str:
-    parts = [f"{name}={ph['correct_rate']:.2f}" for name, ph in summary["phases"].items()
-             if ph.get("correct_rate") is not None]
-    first = next(iter(summary["phases"].values()), {})
-    return f"nodes={first.get('wg_nodes_end')} correct: " + " ".join(parts)
-
-
-def _indent(text: str) -> str:
-    return "\n".join("    " + line for line in text.splitlines()) or "    (empty log)"
-
-
-def _headline(agg: dict[str, Any]) -> dict[str, Any]:
-    keys = ("habituation_expected_nodes_rate", "training_last5_correct",
-            "testing_first3_trained", "testing_21_30_correct")
-    out: dict[str, Any] = {"world": agg["world"], "seeds": len(agg["seeds"]),
-                           "failed_seeds": agg["failed_seeds"],
-                           "habituation_wg_nodes": agg["habituation_wg_nodes"],
-                           "expected_wg_nodes": sorted(set(v for v in agg["expected_wg_nodes"]
-                                                           if v is not None))}
-    out.update({k: {f: agg[k][f] for f in ("mean", "ci95", "n")} for k in keys})
-    out["wall_time_s"] = agg["timing"]["wall_time_s"]
-    return out

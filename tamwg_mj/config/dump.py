@@ -46,7 +46,8 @@ def _code(ch: str) -> str:
     return f"\\u{ord(ch):04x}" if ord(ch) <= 0xFFFF else f"\\U{ord(ch):08x}"
 
 
-def _value(v: Any) -> str:
+def toml_value(v: Any) -> str:
+    """One value as TOML text that reads back as itself."""
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, (int, float)):
@@ -55,7 +56,7 @@ def _value(v: Any) -> str:
         return '"' + "".join(_ESCAPES.get(ch, ch if ch.isprintable() or ch == " "
                                          else _code(ch)) for ch in v) + '"'
     if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_value(x) for x in v) + "]"
+        return "[" + ", ".join(toml_value(x) for x in v) + "]"
     raise TypeError(f"cannot write {type(v).__name__} to TOML")
 
 
@@ -76,7 +77,7 @@ def _emit(obj: Any, path: str, out: list[str]) -> None:
             scalars.append((f.name, v))
     for name, v in scalars:
         note = f"  # {comments[name]}" if name in comments else ""
-        out.append(f"{name} = {_value(v)}{note}")
+        out.append(f"{name} = {toml_value(v)}{note}")
     for name, v in tables:
         full = f"{path}.{name}" if path else name
         out.append("")
@@ -116,5 +117,5 @@ def iter_keys(obj: Any, path: str = "") -> Iterator[tuple[str, Any, str]]:
 def markdown_table(obj: Any) -> str:
     rows = ["| key | default | meaning |", "|---|---|---|"]
     for key, default, comment in iter_keys(obj):
-        rows.append(f"| `{key}` | `{_value(default)}` | {comment.replace('|', '/')} |")
+        rows.append(f"| `{key}` | `{toml_value(default)}` | {comment.replace('|', '/')} |")
     return "\n".join(rows) + "\n"

@@ -8,10 +8,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, ClassVar, Literal, get_args
+from typing import Any, ClassVar, Literal, Mapping, get_args
 
 from controllers.config import ControllerConfig
 from tamwg_mj.config.loader import build, read_toml
+from tamwg_mj.config.overrides import apply_settings, check_key
 from tamwg_mj.errors import check_label, check_ranges, require
 from tamwg_mj.maze.checks import check_places, check_reachable
 from tamwg_mj.config.maze import MazeConfig
@@ -188,10 +189,23 @@ class RunConfig:
                 check_reachable(maze, (p.x, p.y))
 
 
-def load_run_config(path: str | Path | None = None, overrides: dict[str, Any] | None = None
-                    ) -> RunConfig:
-    """Read a run config (defaults when ``path`` is None) and apply CLI overrides."""
-    cfg = build(RunConfig, read_toml(path) if path is not None else {})
+def load_run_config(path: str | Path | None = None, overrides: dict[str, Any] | None = None,
+                    settings: Mapping[str, Any] | None = None) -> RunConfig:
+    """Read a run config (defaults when ``path`` is None) and apply CLI overrides.
+
+    ``settings``: dotted keys (``model.lesion``) set as if the file held them, so they are
+    validated like the file; ``overrides`` (the --seed/--world flags) replace fields after."""
+    return run_config_from(read_toml(path) if path is not None else {}, overrides, settings)
+
+
+def run_config_from(data: dict[str, Any], overrides: dict[str, Any] | None = None,
+                    settings: Mapping[str, Any] | None = None) -> RunConfig:
+    """The run config of parsed TOML ``data`` (see ``load_run_config``)."""
+    if settings:
+        for key in settings:
+            check_key(RunConfig, key)
+        data = apply_settings(data, settings)
+    cfg = build(RunConfig, data)
     for key, value in (overrides or {}).items():
         if value is not None:
             cfg = replace(cfg, **{key: value})

@@ -1,8 +1,10 @@
-"""The sweep's figures: learning curves over seeds, and the world graph after habituation."""
+"""The sweep's figures: learning curves over seeds, the world graph after habituation, and
+a grid's headline figures group by group."""
 
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -11,10 +13,12 @@ import matplotlib
 matplotlib.use("Agg")      # files only; never a display
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.patches import Circle, FancyArrowPatch  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from perception.colour import COLOURS  # noqa: E402
 from tamwg_mj.config.maze import MazeConfig  # noqa: E402
 from tamwg_mj.files import MARK  # noqa: E402
+from tamwg_mj.sweep.stats import t_interval  # noqa: E402
 
 CURVES_PNG = "learning_curves.png"
 GRAPH_PNG = "world_graph_habituation.png"
@@ -133,6 +137,10 @@ def _finish(fig: Any, ax: Any, path: Path, xlabel: str, ylabel: str, title: str,
     ax.set_title(title)
     ax.legend(loc="lower left", fontsize=legend_size, framealpha=0.9)
     ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+def _save(fig: Any, path: Path) -> Path:
     fig.tight_layout()
     fig.savefig(path, metadata={"Software": MARK})   # marks the file as ours
     plt.close(fig)
@@ -141,3 +149,101 @@ def _finish(fig: Any, ax: Any, path: Path, xlabel: str, ylabel: str, title: str,
 
 def read_graph(path: Path) -> dict[str, Any] | None:
     return json.loads(path.read_text()) if path.is_file() else None
+
+
+# The grid figure's panels: title, y label, a group's per-seed values, fraction (else a
+# count), and what a missing value (None) means there.
+_PANELS = (
+    ("world-graph nodes after habituation", "nodes", lambda g: g["habituation_wg_nodes"],
+     False, "no graph"),
+    ("training: last 5 correct", "fraction of trials",
+     lambda g: g["training_last5_correct"]["values"], True, "no trials"),
+    ("testing: first 3 on the trained arm", "fraction of trials",
+     lambda g: g["testing_first3_trained"]["values"], True, "no trials"),
+    ("testing: trials 21-30 correct", "fraction of trials",
+     lambda g: g["testing_21_30_correct"]["values"], True, "no trials"),
+)
+
+
+def _short_keys(keys: Sequence[str]) -> dict[str, str]:
+    """Each key's last part, or the whole key where two keys share a last part."""
+    last = [k.rsplit(".", 1)[-1] for k in keys]
+    return {k: (s if last.count(s) == 1 else k) for k, s in zip(keys, last)}
+
+
+def _tick(setting: dict[str, Any], short: dict[str, str]) -> str:
+    def shown(v: Any) -> str:
+        text = v if isinstance(v, str) else json.dumps(v)
+        return text if len(text) <= 18 else text[:17] + "…"
+    return "\n".join(f"{short[k]}={shown(v)}" for k, v in setting.items())
+
+
+def _panel(ax: Any, title: str, columns: Sequence[Sequence[float | None]], fraction: bool,
+           missing: str, ticks: Sequence[str]) -> None:
+    """Per group: its seeds as points, spread a little sideways, and the mean with its 95%
+    interval."""
+    for i, values in enumerate(columns):
+        present = [v for v in values if v is not None]
+        n = len(values)
+        xs = [i + (0.36 * (k / (n - 1) - 0.5) if n > 1 else 0.0) for k in range(n)]
+        ax.scatter([x for x, v in zip(xs, values) if v is not None], present, s=18,
+                   color="tab:blue", alpha=0.6, zorder=3, label="a seed" if i == 0 else None)
+        if len(present) < n:            # seeds without a value, counted
+            ax.annotate(f"{n - len(present)} {missing}", (i, 0),
+                        xycoords=("data", "axes fraction"), xytext=(0, 3),
+                        textcoords="offset points", ha="center", fontsize=7, color="0.35")
+        stat = t_interval(present, (0.0, 1.0) if fraction else None)
+        if stat["mean"] is None:
+            continue
+        lo, hi = stat["ci95"]
+        err = [[stat["mean"] - lo], [hi - stat["mean"]]] if lo is not None else None
+        ax.errorbar([i], [stat["mean"]], yerr=err, fmt="_", ms=22, mew=2.4, color="k",
+                    capsize=5, zorder=4, label="mean, 95% interval" if i == 0 else None)
+    ax.set_xticks(range(len(ticks)), ticks, fontsize=8)
+    ax.set_xlim(-0.6, len(ticks) - 0.4)
+    if fraction:
+        ax.set_ylim(-0.05, 1.05)
+    else:
+        lo, hi = ax.get_ylim()
+        if hi - lo < 3:              # whole numbers: room for a few integer ticks
+            ax.set_ylim((lo + hi) / 2 - 1.5, (lo + hi) / 2 + 1.5)
+        ax.yaxis.set_major_locator(MaxNLocator(integer=True))
+        if not any(v is not None for col in columns for v in col):
+            ax.set_yticks([])
+    ax.set_title(title, fontsize=10)
+    ax.grid(alpha=0.3, axis="y")
+
+
+def grid_headlines(grid: dict[str, Any], path: Path) -> Path:
+    """A grid's headline figures (the top-level aggregate.json): one panel each, the groups
+    side by side."""
+    groups = grid["groups"]
+    # Training, then testing, then any other phase with food (the JSON sorts its keys).
+    roles = [g["phases"][r] for g in groups for r in ("training", "testing")]
+    phases = list(dict.fromkeys([p for p in roles if p] + sorted(
+        p for g in groups for p in g["trials_to_criterion"])))
+    panels = list(_PANELS) + [(f"{p}: trials to criterion", "trial of the phase",
+                               lambda g, p=p: g["trials_to_criterion"].get(p, []), False,
+                               "never")
+                              for p in phases]
+    short = _short_keys(grid["keys"])
+    ticks = [_tick(g["setting"], short) for g in groups]
+    cols = min(3 if len(groups) <= 8 else 1, len(panels))    # many groups: one wide column
+    rows = math.ceil(len(panels) / cols)
+    width = min(60.0, max(3.4, 0.9 * len(groups) + 1.6))     # inches; a PNG has bounds
+    fig, axes = plt.subplots(rows, cols, figsize=(width * cols, 3.3 * rows + 0.6), dpi=110,
+                             squeeze=False)
+    for ax, (title, ylabel, values, fraction, missing) in zip(axes.flat, panels):
+        _panel(ax, title, [values(g) for g in groups], fraction, missing, ticks)
+        ax.set_ylabel(ylabel, fontsize=9)
+    for i, g in enumerate(groups):      # the maze's own expected count, beside the nodes
+        for e in sorted({v for v in g["expected_wg_nodes"] if v is not None}):
+            axes.flat[0].hlines(e, i - 0.3, i + 0.3, colors="tab:green", linestyles="--",
+                                zorder=2, label="expected nodes" if i == 0 else None)
+    for ax in list(axes.flat)[len(panels):]:
+        ax.set_visible(False)
+    axes.flat[0].legend(loc="best", fontsize=7, framealpha=0.9)
+    worlds = ", ".join(sorted({g["world"] for g in groups}))
+    fig.suptitle(f"Headline figures by setting ({worlds} world; {len(grid['seeds'])} seeds "
+                 f"a group): {', '.join(grid['keys'])}", fontsize=11)
+    return _save(fig, path)

@@ -14,7 +14,7 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Sequence
 
 import tamwg_mj
 from tamwg_mj.commands.args import MAX_SEED
@@ -63,6 +63,7 @@ class SeedOutcome:
     returncode: int
     wall_time_s: float
     folder: Path
+    group: str | None = None       # the grid group's name; None in a plain sweep
 
     @property
     def ok(self) -> bool:
@@ -76,6 +77,16 @@ class SeedOutcome:
         return "\n".join(text[-lines:])
 
 
+@dataclass(frozen=True)
+class Task:
+    """One seed to run into ``seed_dir(out, seed)``, with its group's config settings."""
+
+    seed: int
+    out: Path
+    group: str | None = None
+    sets: tuple[str, ...] = ()     # KEY=TOML-VALUE, passed to the worker's --set
+
+
 def worker_env() -> dict[str, str]:
     env = {**THREAD_ENV, **os.environ}    # the user's own settings win
     # The child must import this very package, wherever the parent was started from.
@@ -85,7 +96,8 @@ def worker_env() -> dict[str, str]:
 
 
 def _start(seed: int, out: Path, config: Path | None, world: str | None,
-           fdl_backend: str | None, env: dict[str, str]) -> subprocess.Popen:
+           fdl_backend: str | None, env: dict[str, str],
+           sets: tuple[str, ...] = ()) -> subprocess.Popen:
     folder = seed_dir(out, seed)
     if folder.exists() or folder.is_symlink():
         remove_entry(folder)        # --force: no stale files from an earlier sweep
@@ -98,6 +110,8 @@ def _start(seed: int, out: Path, config: Path | None, world: str | None,
         cmd += ["--world", world]
     if fdl_backend is not None:
         cmd += ["--fdl-backend", fdl_backend]
+    for item in sets:
+        cmd += ["--set", item]
     with (folder / LOG_FILE).open("w") as log:
         return subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env,
                                 stdin=subprocess.DEVNULL)
@@ -105,30 +119,31 @@ def _start(seed: int, out: Path, config: Path | None, world: str | None,
 
 def run_seeds(seeds: list[int], jobs: int, out: Path, *, config: Path | None = None,
               world: str | None = None, fdl_backend: str | None = None,
-              on_done: Callable[[SeedOutcome], None] | None = None) -> list[SeedOutcome]:
-    """Run every seed; returns their outcomes in seed order."""
+              on_done: Callable[[SeedOutcome], None] | None = None,
+              tasks: Sequence[Task] | None = None) -> list[SeedOutcome]:
+    """Run every seed (or every task, for a grid); returns their outcomes in task order."""
     env = worker_env()
-    pending = list(seeds)
-    running: dict[int, tuple[subprocess.Popen, float]] = {}
-    done: list[SeedOutcome] = []
+    pending = list(enumerate(tasks if tasks is not None else [Task(s, out) for s in seeds]))
+    running: dict[int, tuple[Task, subprocess.Popen, float]] = {}
+    done: list[tuple[int, SeedOutcome]] = []
     try:
         while pending or running:
             while pending and len(running) < max(jobs, 1):
-                seed = pending.pop(0)
-                running[seed] = (_start(seed, out, config, world, fdl_backend, env),
-                                 time.perf_counter())
-            for seed, (proc, t0) in list(running.items()):
+                i, task = pending.pop(0)
+                running[i] = (task, _start(task.seed, task.out, config, world, fdl_backend,
+                                           env, task.sets), time.perf_counter())
+            for i, (task, proc, t0) in list(running.items()):
                 if proc.poll() is None:
                     continue
-                del running[seed]
-                outcome = SeedOutcome(seed, proc.returncode, time.perf_counter() - t0,
-                                      seed_dir(out, seed))
-                done.append(outcome)
+                del running[i]
+                outcome = SeedOutcome(task.seed, proc.returncode, time.perf_counter() - t0,
+                                      seed_dir(task.out, task.seed), task.group)
+                done.append((i, outcome))
                 if on_done is not None:
                     on_done(outcome)
             time.sleep(0.05)
     finally:
-        for proc, _ in running.values():      # interrupted: do not leave orphans
+        for _, proc, _ in running.values():      # interrupted: do not leave orphans
             proc.terminate()
             proc.wait()
-    return sorted(done, key=lambda o: o.seed)
+    return [o for _, o in sorted(done, key=lambda d: d[0])]

@@ -66,13 +66,14 @@ class GraphSnapshot:
 
 
 def run_seed(config: Path | None, seed: int, world: str | None, out: Path,
-             fdl_backend: str | None = None) -> None:
+             fdl_backend: str | None = None, settings: dict[str, Any] | None = None) -> None:
     from tamwg_mj.config.run import load_run_config
     from tamwg_mj.runner.experiment import run_experiment
     from tamwg_mj.runner.summary import expected_nodes
     from tamwg_mj.sweep.aggregate import phase_roles
 
-    cfg = load_run_config(config, {"seed": seed, "world": world, "fdl_backend": fdl_backend})
+    cfg = load_run_config(config, {"seed": seed, "world": world, "fdl_backend": fdl_backend},
+                          settings)
     roles = phase_roles(cfg.phase)
     snap = GraphSnapshot(roles.habituation, out / GRAPH_FILE, expected_nodes(cfg))
     # The scheduler made the folder for this seed (it holds the worker's log).
@@ -90,10 +91,17 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--config", type=Path)
     p.add_argument("--world", choices=("physics", "kinematic"))
     p.add_argument("--fdl-backend", choices=FDL_BACKENDS)
+    p.add_argument("--set", action="append", default=[], metavar="KEY=TOML",
+                   help="one config key of the grid group, its value as TOML")
     args = p.parse_args(argv)
+    from tamwg_mj.config.overrides import parse_value
     from tamwg_mj.errors import UserError
     try:
-        run_seed(args.config, args.seed, args.world, args.out, args.fdl_backend)
+        settings = {}
+        for item in args.set:
+            key, _, text = item.partition("=")
+            settings[key] = parse_value(text, f"--set {key}")
+        run_seed(args.config, args.seed, args.world, args.out, args.fdl_backend, settings)
     except UserError as exc:
         print(f"tamwg: error: {exc}", file=sys.stderr)
         return 2

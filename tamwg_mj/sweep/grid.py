@@ -1,0 +1,177 @@
+"""Parameter grids: ``tamwg sweep --set KEY=V1,V2 [--set KEY2=...]`` crossed with the seeds.
+
+Each combination of values is a *group*: its seeds run in ``OUT/<group>/seed-NNN/`` and it
+gets its own aggregate, exactly as a plain sweep of that setting would. The group's name is
+the setting itself (``model.lesion=wg``, several keys joined by ``,``), with anything unsafe
+in a file name percent-escaped, so the folder says what ran in it. Every combination is
+built with the normal config validation before anything runs or is written.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import math
+import re
+from dataclasses import dataclass
+from typing import Any, Sequence
+
+from tamwg_mj.config.dump import toml_value as toml_text
+from tamwg_mj.config.loader import read_toml, to_dict
+from tamwg_mj.config.overrides import check_key, parse_value, split_values
+from tamwg_mj.config.run import RunConfig, run_config_from
+from tamwg_mj.errors import UserError
+from tamwg_mj.sweep.scheduler import MAX_SEEDS
+
+GROUPS_FILE = "groups.json"
+GROUPS_FORMAT = 1
+MAX_RUNS = MAX_SEEDS         # runs in all (groups x seeds): the seed cap, for the whole grid
+MAX_GROUPS = 1000            # settings: each is validated, gets a folder, figures, a column
+MAX_NAME = 200               # bytes of a group folder's name (file systems allow 255)
+# Keys the sweep's own flags own: the seeds come from --seeds.
+_NOT_SET = {"seed": "the seeds come from --seeds: drop --set seed"}
+_SAFE = re.compile(r"[A-Za-z0-9._+-]")
+# A group folder: a config key, '=', escaped value characters (and a hash if shortened).
+GROUP_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_.]*=[A-Za-z0-9._+%=,-]*(~[0-9a-f]{12})?$")
+
+
+@dataclass(frozen=True)
+class Group:
+    """One setting of the grid: its folder name and its (key, value) pairs."""
+
+    name: str
+    setting: tuple[tuple[str, Any], ...]
+
+    def worker_sets(self) -> list[str]:
+        """``KEY=VALUE`` with the value as TOML text, for the worker's --set."""
+        return [f"{k}={toml_text(v)}" for k, v in self.setting]
+
+    def as_json(self) -> dict[str, Any]:
+        return {"name": self.name, "setting": {k: to_dict(v) for k, v in self.setting}}
+
+
+@dataclass(frozen=True)
+class Grid:
+    keys: tuple[str, ...]
+    groups: tuple[Group, ...]
+    configs: tuple[RunConfig, ...]      # one per group, validated
+
+    def document(self, seeds: Sequence[int]) -> dict[str, Any]:
+        """groups.json: which folder holds which setting."""
+        return {"kind": "tamwg-sweep-groups", "format_version": GROUPS_FORMAT,
+                "keys": list(self.keys), "seeds": list(seeds),
+                "groups": [g.as_json() for g in self.groups]}
+
+
+def is_group_name(name: str) -> bool:
+    return bool(GROUP_NAME.match(name))
+
+
+def _shown(text: str) -> str:
+    """Text for a one-line message: as given, or its repr when it holds unprintables."""
+    return text if text.isprintable() else repr(text)
+
+
+def _escape(text: str) -> str:
+    return "".join(ch if _SAFE.match(ch) else "".join(f"%{b:02X}" for b in ch.encode())
+                   for ch in text)
+
+
+def _text(value: Any) -> str:
+    return value if isinstance(value, str) else toml_text(value).replace(", ", ",")
+
+
+def group_name(setting: Sequence[tuple[str, Any]]) -> str:
+    """``key=value,key2=value2``, strings bare and other values as TOML, escaped; a name too
+    long for a folder keeps its start and ends in a hash of the whole."""
+    # Lists without their blanks: fewer escapes (the names are checked to stay unique).
+    name = ",".join(f"{k}={_escape(_text(v))}" for k, v in setting)
+    if len(name) > MAX_NAME:
+        digest = hashlib.sha256(name.encode()).hexdigest()[:12]
+        name = f"{name[:MAX_NAME - 13]}~{digest}"
+    return name
+
+
+def parse_specs(specs: Sequence[str], n_seeds: int) -> list[tuple[str, list[str]]]:
+    """``--set`` texts -> (key, value texts), keys checked, the run count capped."""
+    out: list[tuple[str, list[str]]] = []
+    for spec in specs:
+        key, eq, values = spec.partition("=")
+        key = key.strip()
+        if not eq or not key:
+            raise UserError(f"--set {_shown(spec)}: expected KEY=V1,V2,... (e.g. "
+                            "model.lesion=none,wg)")
+        if key in _NOT_SET:
+            raise UserError(f"--set {key}: {_NOT_SET[key]}")
+        try:
+            check_key(RunConfig, key)
+        except UserError as exc:
+            raise UserError(f"--set {_shown(key)}: {exc}") from None
+        if any(key == k for k, _ in out):
+            raise UserError(f"--set {key} is given twice: give all its values in one "
+                            f"--set {key}=V1,V2")
+        out.append((key, split_values(values.strip(), f"--set {key}")))
+    n_groups = math.prod(len(v) for _, v in out)           # before building any combination
+    if n_groups > MAX_GROUPS:
+        raise UserError(f"--set: {n_groups} settings ({' x '.join(str(len(v)) for _, v in out)}"
+                        f" values); at most {MAX_GROUPS} are allowed: give fewer values")
+    runs = n_seeds * n_groups
+    if runs > MAX_RUNS:
+        raise UserError(f"--set: {runs} runs ({n_seeds} seeds x "
+                        f"{' x '.join(str(len(v)) for _, v in out)} values); at most "
+                        f"{MAX_RUNS} are allowed: give fewer values or seeds")
+    return out
+
+
+def _config(data: dict[str, Any], overrides: dict[str, Any],
+            setting: Sequence[tuple[str, Any]], shown: str) -> RunConfig:
+    try:
+        return run_config_from(data, overrides, dict(setting))
+    except UserError as exc:
+        raise UserError(f"--set {shown}: {exc}") from None
+
+
+def _canonical(cfg: RunConfig, key: str) -> Any:
+    """The value ``key`` holds in a built config (1 for a float key is 1.0)."""
+    value: Any = cfg
+    for part in key.split("."):
+        value = getattr(value, part)
+    return value
+
+
+def build_grid(specs: Sequence[str], n_seeds: int, config: Any,
+               overrides: dict[str, Any]) -> Grid:
+    """Parse and validate the whole grid: every value, then every combination."""
+    parsed = parse_specs(specs, n_seeds)
+    data = read_toml(config) if config is not None else {}
+    axes: list[list[Any]] = []
+    for key, texts in parsed:
+        if overrides.get(key) is not None:
+            flag = "--" + key.replace("_", "-")
+            raise UserError(f"--set {key} and {flag} both set {key}: give one of them")
+        seen: dict[str, str] = {}
+        axis = []
+        for text in texts:
+            value = parse_value(text, f"--set {key}")
+            cfg = _config(data, overrides, [(key, value)], f"{key}={_shown(text)}")
+            value = _canonical(cfg, key)
+            name = group_name([(key, value)])
+            if name in seen:
+                raise UserError(f"--set {key}: {_shown(seen[name])} and {_shown(text)} are the "
+                                "same value: give each value once")
+            seen[name] = text
+            axis.append(value)
+        axes.append(axis)
+    keys = tuple(k for k, _ in parsed)
+    groups, configs, names = [], [], set()
+    for values in itertools.product(*axes):
+        setting = tuple(zip(keys, values))
+        name = group_name(setting)
+        if name in names:
+            raise UserError(f"--set: two settings share the folder name '{name}': give "
+                            "values that differ in their text")
+        names.add(name)
+        shown = " with ".join(f"{k}={toml_text(v)}" for k, v in setting)
+        configs.append(_config(data, overrides, setting, _shown(shown)))
+        groups.append(Group(name, setting))
+    return Grid(keys, tuple(groups), tuple(configs))

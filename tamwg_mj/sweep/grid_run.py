@@ -1,0 +1,82 @@
+"""A grid sweep: every group's seeds through one scheduler, then each group's own
+aggregate and figures (as a plain sweep of that setting writes them), and at the top
+the groups' headline figures side by side (aggregate.json) and their figure."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any, Sequence
+
+from tamwg_mj.files import atomic_write_bytes
+from tamwg_mj.sweep.aggregate import FORMAT_VERSION
+from tamwg_mj.sweep.grid import GROUPS_FILE, Grid
+from tamwg_mj.sweep.outputs import (AGGREGATE_FILE, GRID_PNG, Collector, headline, timing,
+                                    write_aggregate, write_figures)
+from tamwg_mj.sweep.scheduler import Task, run_seeds
+
+GRID_KIND = "tamwg-sweep-grid"
+# A group's figures at the top level: everything of its aggregate but the curves.
+HEADLINE_KEYS = ("world", "seeds", "failed_seeds", "phases", "expected_wg_nodes",
+                 "habituation_wg_nodes", "habituation_wg_nodes_stats",
+                 "habituation_expected_nodes_rate", "training_last5_correct",
+                 "testing_first3_trained", "testing_21_30_correct", "phase_correct_rate",
+                 "trials_to_criterion")
+
+
+def _write_json(path: Path, data: dict[str, Any]) -> None:
+    atomic_write_bytes(path, (json.dumps(data, indent=2, sort_keys=True) + "\n").encode())
+
+
+def grid_aggregate(grid: Grid, seeds: Sequence[int], aggs: Sequence[dict[str, Any]],
+                   wall_time_s: float, jobs: int) -> dict[str, Any]:
+    """The top-level aggregate.json: per group its setting and headline figures."""
+    groups = [{**g.as_json(), **{k: agg[k] for k in HEADLINE_KEYS}}
+              for g, agg in zip(grid.groups, aggs)]
+    return {"kind": GRID_KIND, "format_version": FORMAT_VERSION, "keys": list(grid.keys),
+            "seeds": list(seeds), "groups": groups,
+            "definitions": aggs[0]["definitions"] if aggs else {},
+            "timing": {"jobs": jobs, "wall_time_s": round(wall_time_s, 3)}}
+
+
+def run_grid(args: argparse.Namespace, seeds: list[int], grid: Grid) -> int:
+    """Run every group x seed into ``args.out``; 1 when a seed failed, else 0."""
+    from tamwg_mj.sweep.figures import grid_headlines
+
+    out: Path = args.out
+    _write_json(out / GROUPS_FILE, grid.document(seeds))   # says what each folder holds
+    wall0 = time.perf_counter()
+    tasks = [Task(s, out / g.name, g.name, tuple(g.worker_sets()))
+             for g in grid.groups for s in seeds]
+    collect = Collector(len(tasks))
+    outcomes = run_seeds(seeds, args.jobs, out, config=args.config, world=args.world,
+                         fdl_backend=args.fdl_backend, on_done=collect, tasks=tasks)
+    aggs, n_failed = [], 0
+    for group, cfg in zip(grid.groups, grid.configs):
+        folder = out / group.name
+        results = collect.results.get(group.name, [])
+        failed = collect.failed.get(group.name, [])
+        n_failed += len(failed)
+        mine = [o for o in outcomes if o.group == group.name]
+        wall = collect.last_done.get(group.name, wall0) - wall0
+        agg = write_aggregate(folder, results, failed, cfg, timing(args.jobs, wall, mine))
+        if results:
+            copy_to = args.figures_to / group.name if args.figures_to is not None else None
+            write_figures(agg, cfg.maze, folder, copy_to)
+        aggs.append(agg)
+    top = grid_aggregate(grid, seeds, aggs, time.perf_counter() - wall0, args.jobs)
+    _write_json(out / AGGREGATE_FILE, top)
+    if any(agg["seeds"] for agg in aggs):
+        png = grid_headlines(top, out / GRID_PNG)
+        if args.figures_to is not None:
+            atomic_write_bytes(args.figures_to / png.name, png.read_bytes())
+    print(json.dumps({"groups": {g.name: headline(a) for g, a in zip(grid.groups, aggs)},
+                      "wall_time_s": top["timing"]["wall_time_s"]}, indent=2))
+    if n_failed:
+        print(f"sweep: {n_failed} of {len(tasks)} runs failed; each group's aggregate covers "
+              "its other seeds", file=sys.stderr)
+        return 1
+    return 0

@@ -1,0 +1,109 @@
+"""What a sweep writes for one set of seeds (a plain sweep, or one group of a grid):
+aggregate.json and the figures; and the progress lines while its seeds finish."""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any, Sequence
+
+from tamwg_mj.files import atomic_write_bytes
+from tamwg_mj.sweep.aggregate import SeedResult, aggregate, read_seed
+from tamwg_mj.sweep.scheduler import SeedOutcome
+
+AGGREGATE_FILE = "aggregate.json"
+FIGURES = ("learning_curves.png", "world_graph_habituation.png")
+GRID_PNG = "grid_headlines.png"       # a grid's headline figures, group by group
+
+
+class Collector:
+    """The scheduler's ``on_done``: reads each finished seed, by group, and says so."""
+
+    def __init__(self, total: int) -> None:
+        self.total = total
+        self.count = 0
+        self.results: dict[str | None, list[SeedResult]] = {}
+        self.failed: dict[str | None, list[int]] = {}
+        self.last_done: dict[str | None, float] = {}    # perf_counter of a group's last seed
+
+    def __call__(self, o: SeedOutcome) -> None:
+        self.count += 1
+        self.last_done[o.group] = time.perf_counter()
+        results = self.results.setdefault(o.group, [])
+        failed = self.failed.setdefault(o.group, [])
+        what = f"{o.group} seed {o.seed}" if o.group else f"seed {o.seed}"
+        if o.ok:
+            try:
+                results.append(read_seed(o.seed, o.folder))
+            except (OSError, ValueError) as exc:
+                failed.append(o.seed)
+                print(f"sweep: {what}: FAILED, outputs unreadable ({exc})", file=sys.stderr)
+                return
+            print(f"sweep: [{self.count}/{self.total}] {what} done in {o.wall_time_s:.1f}s"
+                  f" {brief(results[-1].summary)}", file=sys.stderr, flush=True)
+        else:
+            failed.append(o.seed)
+            print(f"sweep: [{self.count}/{self.total}] {what} FAILED (exit {o.returncode}); "
+                  f"log {o.folder / 'worker.log'}:\n{indent(o.log_tail())}",
+                  file=sys.stderr, flush=True)
+
+
+def write_aggregate(out: Path, results: Sequence[SeedResult], failed: Sequence[int], cfg: Any,
+                    timing: dict[str, Any]) -> dict[str, Any]:
+    """``out/aggregate.json`` of these seeds (with ``timing``); returns it."""
+    agg = aggregate(results, cfg.phase, cfg.world, failed)
+    agg["timing"] = timing
+    atomic_write_bytes(out / AGGREGATE_FILE,
+                       (json.dumps(agg, indent=2, sort_keys=True) + "\n").encode())
+    return agg
+
+
+def timing(jobs: int, wall_time_s: float, outcomes: Sequence[SeedOutcome]) -> dict[str, Any]:
+    return {"jobs": jobs, "wall_time_s": round(wall_time_s, 3),
+            "seed_wall_time_s": {str(o.seed): round(o.wall_time_s, 3) for o in outcomes}}
+
+
+def write_figures(agg: dict[str, Any], maze: Any, out: Path, copy_to: Path | None) -> None:
+    """The learning curves and the world graph into ``out`` (and copies into ``copy_to``)."""
+    from tamwg_mj.sweep.figures import learning_curves, read_graph, world_graph
+    from tamwg_mj.sweep.scheduler import seed_dir
+    from tamwg_mj.sweep.worker import GRAPH_FILE
+
+    paths = [learning_curves(agg, out / "learning_curves.png")]
+    graphs = [(s, read_graph(seed_dir(out, s) / GRAPH_FILE)) for s in agg["seeds"]]
+    graphs = [(s, g) for s, g in graphs if g is not None]
+    if graphs:
+        seed, first = graphs[0]
+        paths.append(world_graph(first, maze, out / "world_graph_habituation.png", seed=seed,
+                                 others=[g for _, g in graphs]))
+    if copy_to is not None:
+        copy_to.mkdir(exist_ok=True)
+        for p in paths:
+            atomic_write_bytes(copy_to / p.name, p.read_bytes())
+
+
+def brief(summary: dict[str, Any]) -> str:
+    parts = [f"{name}={ph['correct_rate']:.2f}" for name, ph in summary["phases"].items()
+             if ph.get("correct_rate") is not None]
+    first = next(iter(summary["phases"].values()), {})
+    return f"nodes={first.get('wg_nodes_end')} correct: " + " ".join(parts)
+
+
+def indent(text: str) -> str:
+    return "\n".join("    " + line for line in text.splitlines()) or "    (empty log)"
+
+
+def headline(agg: dict[str, Any]) -> dict[str, Any]:
+    """What the sweep prints: the figures a user looks at first."""
+    keys = ("habituation_expected_nodes_rate", "training_last5_correct",
+            "testing_first3_trained", "testing_21_30_correct")
+    out: dict[str, Any] = {"world": agg["world"], "seeds": len(agg["seeds"]),
+                           "failed_seeds": agg["failed_seeds"],
+                           "habituation_wg_nodes": agg["habituation_wg_nodes"],
+                           "expected_wg_nodes": sorted(set(v for v in agg["expected_wg_nodes"]
+                                                           if v is not None))}
+    out.update({k: {f: agg[k][f] for f in ("mean", "ci95", "n")} for k in keys})
+    out["wall_time_s"] = agg["timing"]["wall_time_s"]
+    return out
