@@ -86,7 +86,7 @@ def _check_string(value: str, key: str, multiline: bool) -> str:
     return value
 
 
-def _convert(value: Any, tp: Any, key: str, multiline: bool = False) -> Any:
+def convert(value: Any, tp: Any, key: str, multiline: bool = False) -> Any:
     """Convert one TOML value to the annotated type, or raise ConfigError naming ``key``."""
     origin = typing.get_origin(tp)
     args = typing.get_args(tp)
@@ -97,7 +97,7 @@ def _convert(value: Any, tp: Any, key: str, multiline: bool = False) -> Any:
         errors = []
         for a in inner:
             try:
-                return _convert(value, a, key, multiline)
+                return convert(value, a, key, multiline)
             except ConfigError as exc:
                 errors.append(exc.problem)
         raise ConfigError(key, errors[0] if errors else "unsupported value")
@@ -109,10 +109,10 @@ def _convert(value: Any, tp: Any, key: str, multiline: bool = False) -> Any:
         if not isinstance(value, (list, tuple)):
             raise ConfigError(key, f"expected an array, got {type(value).__name__}")
         if len(args) == 2 and args[1] is Ellipsis:
-            return tuple(_convert(v, args[0], f"{key}[{i}]") for i, v in enumerate(value))
+            return tuple(convert(v, args[0], f"{key}[{i}]") for i, v in enumerate(value))
         if len(value) != len(args):
             raise ConfigError(key, f"expected an array of {len(args)} values, got {len(value)}")
-        return tuple(_convert(v, a, f"{key}[{i}]") for i, (v, a) in enumerate(zip(value, args)))
+        return tuple(convert(v, a, f"{key}[{i}]") for i, (v, a) in enumerate(zip(value, args)))
     if origin is typing.Literal:
         if value not in args:
             choices = ", ".join(repr(a) for a in args)
@@ -168,7 +168,7 @@ def build(cls: type[T], data: dict[str, Any] | None = None, *, prefix: str = "")
     kwargs = {}
     for name, value in data.items():
         full = f"{prefix}.{name}" if prefix else name
-        kwargs[name] = _convert(value, hints[name], full,
+        kwargs[name] = convert(value, hints[name], full,
                                 multiline=name in getattr(cls, "MULTILINE", ()))
     try:
         return cls(**kwargs)

@@ -71,9 +71,10 @@ def split_values(text: str, what: str) -> list[str]:
     return items
 
 
-def check_key(cls: type, key: str) -> None:
-    """Dotted ``key`` names a value of config dataclass ``cls``: every part a field, every
-    part but the last a table, the last a value (not a table, not a list of tables)."""
+def check_key(cls: type, key: str) -> Any:
+    """The annotated type of dotted ``key`` in config dataclass ``cls``, which must name a
+    value: every part a field, every part but the last a table, the last a value (not a
+    table, not a list of tables)."""
     if not _KEY.match(key):
         raise UserError(f"{key!r} is not a config key: give a dotted key as `tamwg config` "
                         "lists them (e.g. model.lesion)")
@@ -98,6 +99,7 @@ def check_key(cls: type, key: str) -> None:
     if dataclasses.is_dataclass(tp):
         raise ConfigError(key, "is a table, not a value: name one of its keys "
                           "(`tamwg config` lists them)")
+    return tp
 
 
 def apply_settings(data: dict[str, Any], settings: Mapping[str, Any]) -> dict[str, Any]:

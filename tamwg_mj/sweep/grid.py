@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from typing import Any, Sequence
 
 from tamwg_mj.config.dump import toml_value as toml_text
-from tamwg_mj.config.loader import read_toml, to_dict
+from tamwg_mj.config.loader import convert, read_toml, to_dict
 from tamwg_mj.config.overrides import check_key, parse_value, split_values
 from tamwg_mj.config.run import RunConfig, run_config_from
 from tamwg_mj.errors import UserError
@@ -92,9 +92,9 @@ def group_name(setting: Sequence[tuple[str, Any]]) -> str:
     return name
 
 
-def parse_specs(specs: Sequence[str], n_seeds: int) -> list[tuple[str, list[str]]]:
-    """``--set`` texts -> (key, value texts), keys checked, the run count capped."""
-    out: list[tuple[str, list[str]]] = []
+def parse_specs(specs: Sequence[str], n_seeds: int) -> list[tuple[str, Any, list[str]]]:
+    """``--set`` texts -> (key, its type, value texts), keys checked, the run count capped."""
+    out: list[tuple[str, Any, list[str]]] = []
     for spec in specs:
         key, eq, values = spec.partition("=")
         key = key.strip()
@@ -104,22 +104,21 @@ def parse_specs(specs: Sequence[str], n_seeds: int) -> list[tuple[str, list[str]
         if key in _NOT_SET:
             raise UserError(f"--set {key}: {_NOT_SET[key]}")
         try:
-            check_key(RunConfig, key)
+            tp = check_key(RunConfig, key)
         except UserError as exc:
             raise UserError(f"--set {_shown(key)}: {exc}") from None
-        if any(key == k for k, _ in out):
+        if any(key == k for k, _, _ in out):
             raise UserError(f"--set {key} is given twice: give all its values in one "
                             f"--set {key}=V1,V2")
-        out.append((key, split_values(values.strip(), f"--set {key}")))
-    n_groups = math.prod(len(v) for _, v in out)           # before building any combination
+        out.append((key, tp, split_values(values.strip(), f"--set {key}")))
+    n_groups = math.prod(len(v) for _, _, v in out)        # before building any combination
+    counts = " x ".join(f"{len(v)} {k}" for k, _, v in out)
     if n_groups > MAX_GROUPS:
-        raise UserError(f"--set: {n_groups} settings ({' x '.join(str(len(v)) for _, v in out)}"
-                        f" values); at most {MAX_GROUPS} are allowed: give fewer values")
-    runs = n_seeds * n_groups
-    if runs > MAX_RUNS:
-        raise UserError(f"--set: {runs} runs ({n_seeds} seeds x "
-                        f"{' x '.join(str(len(v)) for _, v in out)} values); at most "
-                        f"{MAX_RUNS} are allowed: give fewer values or seeds")
+        raise UserError(f"--set: {n_groups} settings ({counts}); at most {MAX_GROUPS} are "
+                        "allowed: give fewer values")
+    if n_seeds * n_groups > MAX_RUNS:
+        raise UserError(f"--set: {n_seeds * n_groups} runs ({n_seeds} seeds x {counts}); at "
+                        f"most {MAX_RUNS} are allowed: give fewer values or seeds")
     return out
 
 
@@ -131,30 +130,26 @@ def _config(data: dict[str, Any], overrides: dict[str, Any],
         raise UserError(f"--set {shown}: {exc}") from None
 
 
-def _canonical(cfg: RunConfig, key: str) -> Any:
-    """The value ``key`` holds in a built config (1 for a float key is 1.0)."""
-    value: Any = cfg
-    for part in key.split("."):
-        value = getattr(value, part)
-    return value
-
-
 def build_grid(specs: Sequence[str], n_seeds: int, config: Any,
                overrides: dict[str, Any]) -> Grid:
-    """Parse and validate the whole grid: every value, then every combination."""
+    """Parse and validate the whole grid: each value's type, then every combination as a
+    whole config (a value may be valid only beside another key's value)."""
     parsed = parse_specs(specs, n_seeds)
     data = read_toml(config) if config is not None else {}
     axes: list[list[Any]] = []
-    for key, texts in parsed:
+    for key, tp, texts in parsed:
         if overrides.get(key) is not None:
             flag = "--" + key.replace("_", "-")
             raise UserError(f"--set {key} and {flag} both set {key}: give one of them")
         seen: dict[str, str] = {}
         axis = []
         for text in texts:
-            value = parse_value(text, f"--set {key}")
-            cfg = _config(data, overrides, [(key, value)], f"{key}={_shown(text)}")
-            value = _canonical(cfg, key)
+            raw = parse_value(text, f"--set {key}")
+            try:     # as the config will hold it (1 for a float key is 1.0); ranges and
+                # the rules between keys are checked on whole configs below
+                value = convert(raw, tp, key, multiline=True)
+            except UserError as exc:
+                raise UserError(f"--set {key}={_shown(text)}: {exc}") from None
             name = group_name([(key, value)])
             if name in seen:
                 raise UserError(f"--set {key}: {_shown(seen[name])} and {_shown(text)} are the "
@@ -162,7 +157,7 @@ def build_grid(specs: Sequence[str], n_seeds: int, config: Any,
             seen[name] = text
             axis.append(value)
         axes.append(axis)
-    keys = tuple(k for k, _ in parsed)
+    keys = tuple(k for k, _, _ in parsed)
     groups, configs, names = [], [], set()
     for values in itertools.product(*axes):
         setting = tuple(zip(keys, values))
