@@ -184,13 +184,18 @@ def test_sweep_same_whatever_jobs(tmp_path, write_toml, capsys):
             assert png.startswith(b"\x89PNG") and len(png) > 10_000
 
 
-@pytest.mark.slow
-def test_failing_seed_is_reported_and_exits_nonzero(tmp_path, write_toml, monkeypatch, capsys):
+def break_seed_1(monkeypatch, tmp_path) -> None:
+    """Seed 1's worker gets a config file that does not exist, so it fails."""
     start = scheduler._start
 
     def broken_for_seed_1(seed, out, config, *rest):
         return start(seed, out, tmp_path / "missing.toml" if seed == 1 else config, *rest)
     monkeypatch.setattr(scheduler, "_start", broken_for_seed_1)
+
+
+@pytest.mark.slow
+def test_failing_seed_is_reported_and_exits_nonzero(tmp_path, write_toml, monkeypatch, capsys):
+    break_seed_1(monkeypatch, tmp_path)
     cfg = write_toml(SHORT, "short.toml")
     out = tmp_path / "sweep"
     rc = cli_main(["sweep", "--seeds", "0-1", "--jobs", "2", "--world", "kinematic",

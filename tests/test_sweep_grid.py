@@ -15,7 +15,7 @@ from tamwg_mj.errors import UserError
 from tamwg_mj.files import is_ours
 from tamwg_mj.runner.runfolder import RunFolder
 from tamwg_mj.sweep.grid import MAX_NAME, build_grid, group_name, is_group_name
-from test_sweep import SHORT
+from test_sweep import SHORT, break_seed_1
 
 NO_FLAGS = {"world": None, "fdl_backend": None}
 
@@ -207,3 +207,19 @@ def test_values_are_checked_together(write_toml):
                    NO_FLAGS)
     assert str(exc.value).startswith("--set robot.body_radius=0.11 with "
                                      "maze.corridor_width=0.2: config key 'maze.corridor_width'")
+
+
+@pytest.mark.slow
+def test_failing_seed_of_a_group_is_reported(tmp_path, write_toml, monkeypatch, capsys):
+    break_seed_1(monkeypatch, tmp_path)
+    out = tmp_path / "grid"
+    rc = cli_main(["sweep", "--seeds", "0-1", "--jobs", "2", "--world", "kinematic",
+                   "--config", str(write_toml(SHORT)), "--set", "model.lesion=wg",
+                   "--out", str(out)])
+    assert rc == 1
+    err = capsys.readouterr().err
+    assert "model.lesion=wg seed 1 FAILED" in err and "1 of 2 runs failed" in err
+    agg = _agg(out / "model.lesion=wg")
+    assert agg["seeds"] == [0] and agg["failed_seeds"] == [1]
+    top = json.loads((out / "aggregate.json").read_text())
+    assert top["groups"][0]["failed_seeds"] == [1]

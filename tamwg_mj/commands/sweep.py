@@ -34,7 +34,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("sweep", help="run the experiment for many seeds and aggregate",
                        description="Run the experiment once per seed, each in its own "
                        "process, into DIR/seed-NNN/; then write DIR/aggregate.json (means "
-                       "over seeds with 95%% intervals) and the figures. With --set, once "
+                       "over seeds with 95% intervals) and the figures. With --set, once "
                        "per seed and setting, into DIR/KEY=VALUE/seed-NNN/.")
     p.add_argument("--seeds", required=True, help="seeds: A-B, N or a comma list (0-19)")
     p.add_argument("--jobs", type=count(1, 1024), default=1, help="seeds run at once (default 1)")
