@@ -62,7 +62,7 @@ def _paper_protocol() -> tuple[PhaseConfig, ...]:
     return (
         PhaseConfig("habituation", 8, "none", until_all_arms=True),
         PhaseConfig("training", 15, "left"),
-        PhaseConfig("testing", 30, "right"),
+        PhaseConfig("testing", 40, "right"),
     )
 
 

@@ -138,13 +138,13 @@ class TAMParams:
 
     similarity: float = 0.8       # min-overlap similarity to recognise a stored aFDL state [D]
     critic_rate: float = 0.2      # beta [D]; [V 1] 0.041 with a 20x larger input
-    actor_rate: float = 0.25      # alpha [D]
+    actor_rate: float = 0.04      # alpha [D] (docs/model.md, "The reversal's shape")
     gamma: float = 0.85           # [V 1]
     trace_decay: float = 0.8      # lambda of the actors' eligibility traces [V 1]
     food_seen_reward: float = 1.0     # positive reinforcement, times phv/mhv [P 3.5]
     no_food_penalty: float = 0.05     # negative reinforcement [P 3.5], [R 1] "small"
     re_sigma: float = 4.0         # cells of the RE_TAM Gaussians [R 1]
-    weight_limit: float = 1.5     # actor weights stay in [-limit, limit] [D]
+    weight_limit: float = 10.0    # actor weights stay in [-limit, limit] [D]: a bound, never reached (max ~1)
 
     def __post_init__(self) -> None:
         _sane(self)
@@ -162,14 +162,15 @@ class WGParams:
     merge_similarity: float = 0.85  # two nodes both this active stand for one place [D]
     critic_rate: float = 0.1      # general critic over place cells [D]
     actor_rate: float = 0.05      # general actor over place cells [D]
-    node_rate: float = 0.25       # particular actor weight of each node [D]
+    node_rate: float = 0.04       # particular actor weight of each node [D] (docs/model.md, "The reversal's shape")
     gamma: float = 0.85           # [V 1]
     trace_decay: float = 0.6      # eligibility of the particular (node) actors [D]
     path_discount: float = 0.8    # expectation over a sequence of nodes [P 2.2], [D]
     path_depth: int = 4           # nodes looked ahead [D]
     re_sigma: float = 4.0         # cells of the RE_WG Gaussians [V 5]
-    weight_limit: float = 1.5     # node actor weights stay in [-limit, limit] [D]
+    weight_limit: float = 10.0    # node actor weights stay in [-limit, limit] [D]: a bound, never reached (max ~1.5)
     recognition_radius: float = 0.75  # m: a place is recognised only within this of where it was (odometry) [D]
+    normalised: bool = True       # general critic/actor steps normalised by |x|^2 (they learn at their rate) [D]
 
     def __post_init__(self) -> None:
         _sane(self)
@@ -190,8 +191,8 @@ class ActionParams:
 
     stimulus_gain: float = 0.6    # ST peak height times phv/mhv [D]
     stimulus_sigma: float = 4.0   # cells [D]
-    noise_tam: float = 0.25       # noise_tam ~ U(0, a) per cell [D]
-    noise_wg: float = 0.25        # noise_wg ~ U(0, a) per cell [D]
+    noise_tam: float = 1.2        # noise_tam ~ U(0, a) per cell [D] (docs/model.md, "The reversal's shape")
+    noise_wg: float = 1.2         # noise_wg ~ U(0, a) per cell [D]
     step_length: float = 0.5      # m moved forward per decision [D], [V 6] 0.1 in a 1.4 m maze
     stop_distance: float = 0.25   # m kept to the wall ahead [D]
     min_step: float = 0.1         # m; shorter moves are not made [D]

@@ -185,9 +185,12 @@ class WorldGraphL:
             return 0.0
         future = 0.0 if reinforcement < 0 else p.gamma * float(self.critic @ x)
         delta = reinforcement + future - float(self.critic @ self._prev_x)
-        self.critic += p.critic_rate * delta * self._prev_x
+        # Normalised steps: over place-cell input (sum 1) a plain step moves the prediction by
+        # rate * |x|^2 (about 0.013 rate), which left the critic inert; this moves it by rate.
+        norm = max(float(self._prev_x @ self._prev_x), 1e-12) if p.normalised else 1.0
+        self.critic += p.critic_rate * delta * self._prev_x / norm
         if self._prev_dir is not None:
-            self.actor[self._prev_dir] += p.actor_rate * delta * self._prev_x
+            self.actor[self._prev_dir] += p.actor_rate * delta * self._prev_x / norm
         for node in self.nodes.values():
             node.weights += p.node_rate * delta * node.traces
             np.clip(node.weights, -p.weight_limit, p.weight_limit, out=node.weights)
