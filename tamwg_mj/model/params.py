@@ -170,7 +170,7 @@ class WGParams:
     re_sigma: float = 4.0         # cells of the RE_WG Gaussians [V 5]
     weight_limit: float = 10.0    # node actor weights stay in [-limit, limit] [D]: a bound, never reached (max ~1.5)
     recognition_radius: float = 0.75  # m: a place is recognised only within this of where it was (odometry) [D]
-    normalised: bool = True       # general critic/actor steps normalised by |x|^2 (they learn at their rate) [D]
+    normalised: bool = True       # general critic/actor steps divided by x.x, so they learn at their rate [D]
 
     def __post_init__(self) -> None:
         _sane(self)
