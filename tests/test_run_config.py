@@ -15,7 +15,9 @@ def _write(tmp_path, text):
 def test_defaults_follow_the_paper():
     cfg = load_run_config()
     assert [(p.name, p.trials, p.food) for p in cfg.phase] == [
-        ("habituation", 8, "none"), ("training", 15, "left"), ("testing", 30, "right")]
+        ("habituation", 8, "none"), ("training", 15, "left"), ("testing", 40, "right")]
+    # The paper's testing phase took the rat about 20 trials to reverse: 40 leave room for
+    # its slowest seeds and for trials 31-40 to be scored.
     assert cfg.phase[0].until_all_arms and cfg.world == "physics"
 
 

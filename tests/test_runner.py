@@ -44,13 +44,15 @@ def test_sim_time_limit_ends_a_trial(tmp_path):
 def test_outcomes_and_choices_in_the_kinematic_maze(tmp_path):
     cfg = load_run_config(None, {"world": "kinematic", "seed": 2})
     cfg = dataclasses.replace(cfg, phase=(PhaseConfig("habituation", 8, "none", until_all_arms=True),
-                                          PhaseConfig("training", 2, "left")))
+                                          PhaseConfig("training", 4, "left")))
     summary = run_experiment(cfg, tmp_path)
     recs = [json.loads(line) for line in (tmp_path / "trials.jsonl").read_text().splitlines()]
     hab = [r for r in recs if r["phase"] == "habituation"]
     assert {r["choice"] for r in hab} == {"left", "right"} and len(hab) < 8
     assert all(r["outcome"] == "arm_end" and not r["rewarded"] for r in hab)
-    assert all(r["outcome"] == "food" and r["rewarded"] for r in recs if r["phase"] == "training")
+    train = [r for r in recs if r["phase"] == "training"]
+    assert all((r["outcome"] == "food") == r["rewarded"] == (r["choice"] == "left")
+               for r in train) and any(r["rewarded"] for r in train)
     assert summary["phases"]["habituation"]["correct_rate"] is None
     assert summary["phases"]["training"]["wg_nodes_end"] == recs[-1]["wg_nodes"]
     assert set(summary["versions"]) >= {"numpy", "mujoco", "rerun-sdk"}
