@@ -15,6 +15,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Sequence
 
+import numpy as np
+
 from tamwg_mj.config.run import PhaseConfig
 from tamwg_mj.sweep.stats import T_METHOD, WILSON_METHOD, t_interval, wilson_interval
 
@@ -70,6 +72,10 @@ def seed_metrics(result: SeedResult, roles: Roles) -> dict[str, Any]:
     training = _phase(result, roles.training)
     testing = _phase(result, roles.testing)
     late = [t for t in testing if 21 <= t["phase_trial"] <= 30]
+    later = [t for t in testing if 31 <= t["phase_trial"] <= 40]
+    ttc = result.summary["phases"].get(roles.testing, {}).get("trials_to_criterion") \
+        if roles.testing else None
+    before = testing[:ttc - 1] if ttc else testing
     return {
         "habituation_wg_nodes": hab.get("wg_nodes_end"),
         "expected_wg_nodes": result.summary.get("maze", {}).get("expected_wg_nodes"),
@@ -77,7 +83,36 @@ def seed_metrics(result: SeedResult, roles: Roles) -> dict[str, Any]:
         "training_last5_correct": _frac(training[-5:], roles.trained_arm),
         "testing_first3_trained": _frac(testing[:3], roles.trained_arm),
         "testing_21_30_correct": _frac(late, roles.testing_arm),
+        "testing_31_40_correct": _frac(later, roles.testing_arm),
+        "testing_food_before_criterion": (None if not testing or not roles.testing_arm else
+                                          float(any(t["choice"] == roles.testing_arm
+                                                    for t in before))),
+        "testing_trials_to_criterion": ttc,
     }
+
+
+def _quartiles(values: list[int | None]) -> dict[str, Any]:
+    """Median and quartiles of the seeds that reached criterion, and how many did not."""
+    v = sorted(x for x in values if x is not None)
+    if not v:
+        return {"median": None, "q1": None, "q3": None, "iqr": None, "not_reached": len(values)}
+    q1, med, q3 = (float(np.percentile(v, q)) for q in (25, 50, 75))
+    return {"median": med, "q1": q1, "q3": q3, "iqr": q3 - q1,
+            "not_reached": len(values) - len(v), "method": "numpy percentile (linear)"}
+
+
+def _rise(curve: dict[str, Any], low: float = 0.2, high: float = 0.8) -> dict[str, Any]:
+    """How gradually the seeds switch: the first trial whose share choosing the food arm is
+    at least ``high``, the last trial before it at most ``low``, and the trials between."""
+    share, trials = curve["chose_food"]["mean"], curve["trial"]
+    up = next((i for i, m in enumerate(share) if m is not None and m >= high), None)
+    if up is None:
+        return {"low": low, "high": high, "last_low_trial": None, "first_high_trial": None,
+                "trials": None}
+    down = max((i for i in range(up) if share[i] is not None and share[i] <= low), default=None)
+    return {"low": low, "high": high, "first_high_trial": trials[up],
+            "last_low_trial": None if down is None else trials[down],
+            "trials": None if down is None else trials[up] - trials[down]}
 
 
 def _mean_stat(values: list[float | None], fraction: bool = True) -> dict[str, Any]:
@@ -135,8 +170,10 @@ def aggregate(results: Sequence[SeedResult], phases: Sequence[PhaseConfig], worl
         "habituation_trials": col.get("habituation_trials", []),
         "habituation_expected_nodes_rate": {**expected, "method": WILSON_METHOD},
     }
-    for key in ("training_last5_correct", "testing_first3_trained", "testing_21_30_correct"):
+    for key in ("training_last5_correct", "testing_first3_trained", "testing_21_30_correct",
+                "testing_31_40_correct", "testing_food_before_criterion"):
         out[key] = _mean_stat(col.get(key, []))
+    out["testing_criterion"] = _quartiles(col.get("testing_trials_to_criterion", []))
     out["phase_correct_rate"] = {
         p.name: _mean_stat([r.summary["phases"][p.name]["correct_rate"] for r in results])
         for p in phases if p.food != "none"}
@@ -148,6 +185,7 @@ def aggregate(results: Sequence[SeedResult], phases: Sequence[PhaseConfig], worl
         "training": _curve(results, roles.training, roles.trained_arm, roles.trained_arm),
         "testing": _curve(results, roles.testing, roles.testing_arm, roles.trained_arm),
     }
+    out["testing_rise"] = _rise(out["curves"]["testing"])
     out["definitions"] = {
         "habituation_expected_nodes_rate": "fraction of seeds whose world graph has the "
                                            "maze's expected_wg_nodes at the end of "
@@ -156,6 +194,14 @@ def aggregate(results: Sequence[SeedResult], phases: Sequence[PhaseConfig], worl
         "testing_first3_trained": "fraction of the first 3 testing trials choosing the trained "
                                   "(training food) arm",
         "testing_21_30_correct": "fraction of testing trials 21-30 choosing the testing food arm",
+        "testing_31_40_correct": "fraction of testing trials 31-40 choosing the testing food arm",
+        "testing_food_before_criterion": "1 when the rat chose the testing food arm at least "
+                                         "once before its criterion run (5 correct in a row) "
+                                         "began, else 0 (all testing trials if it never did)",
+        "testing_criterion": "median and quartiles over seeds of the testing trial from which "
+                             "5 choices in a row are correct",
+        "testing_rise": "trials between the last testing trial on which at most 20% of seeds "
+                        "chose the food arm and the first on which at least 80% did",
         "choice": "the first arm entered (but the start's); a trial that enters no arm "
                   "counts as neither",
     }
