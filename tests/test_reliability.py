@@ -13,7 +13,7 @@ import pytest
 
 from tamwg_mj.cli import main
 from tamwg_mj.config.run import load_run_config
-from tamwg_mj.runner.checkpoint import run_identity
+from tamwg_mj.runner.checkpoint import FORMAT_VERSION, run_identity
 from tamwg_mj.runner.experiment import run_experiment
 
 VOLATILE = {"wall_time_s", "sim_per_wall"}
@@ -176,7 +176,7 @@ def test_physics_run_interrupted_then_resumed_equals_uninterrupted(tmp_path):
 
 @pytest.mark.parametrize("damage,needle", [
     (lambda d: (d / _ckpt(d) / "model.npz").write_bytes(b"PK\x03\x04 truncated"), "unreadable"),
-    (lambda d: (d / "checkpoint.json").write_text('{"format_version": 2}'),
+    (lambda d: (d / "checkpoint.json").write_text(f'{{"format_version": {FORMAT_VERSION}}}'),
      "not a checkpoint folder"),
     (lambda d: (d / "config.toml").write_text((d / "config.toml").read_text().replace(
         "similarity = 0.8", "similarity = 0.75")), "belongs to another run"),

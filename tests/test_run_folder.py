@@ -13,6 +13,7 @@ import pytest
 from tamwg_mj.cli import main
 from tamwg_mj.config.run import load_run_config
 from tamwg_mj.runner import experiment
+from tamwg_mj.runner.checkpoint import FORMAT_VERSION
 from tamwg_mj.runner.experiment import run_experiment
 from tamwg_mj.runner.runfolder import RunFolder
 
@@ -72,8 +73,8 @@ def test_a_pointer_out_of_the_folder_never_deletes_outside(tmp_path, capsys, ref
     precious.mkdir()
     (precious / "data.txt").write_text("keep me")
     target = str(precious) if name == "ABS" else name
-    (ref / "checkpoint.json").write_text(json.dumps({"format_version": 2, "folder": target,
-                                                     "trials_done": 3}))
+    (ref / "checkpoint.json").write_text(json.dumps({"format_version": FORMAT_VERSION,
+                                                     "folder": target, "trials_done": 3}))
     capsys.readouterr()
     assert _run("--resume", str(ref)) == 2
     _one_line(capsys, "not a checkpoint folder")
@@ -86,7 +87,7 @@ def test_a_pointer_to_another_runs_checkpoint_is_refused_and_kept(tmp_path, caps
     assert _run("--config", str(_config(tmp_path, seed=5)), "--out", str(other)) == 0
     theirs = json.loads((other / "checkpoint.json").read_text())["folder"]
     (ref / "checkpoint.json").write_text(json.dumps(
-        {"format_version": 2, "folder": f"../other/{theirs}", "trials_done": 3}))
+        {"format_version": FORMAT_VERSION, "folder": f"../other/{theirs}", "trials_done": 3}))
     capsys.readouterr()
     assert _run("--resume", str(ref)) == 2
     _one_line(capsys, "not a checkpoint folder")
@@ -239,8 +240,8 @@ def test_old_checkpoint_folders_and_temp_files_are_cleaned(tmp_path, ref):
     (lambda d: (d / "checkpoint.json").write_text("[" * 100000 + "]" * 100000), "unreadable"),
     (lambda d: (d / "checkpoint.json").write_text('{"format_version": ' + "9" * 5000 + "}"),
      "unreadable"),
-    (lambda d: _runner_text(d, '{"format_version": 2, "state": ' + "[" * 50000 + "]" * 50000 +
-                            "}"), "lacks a readable runner.json"),
+    (lambda d: _runner_text(d, f'{{"format_version": {FORMAT_VERSION}, "state": ' +
+                            "[" * 50000 + "]" * 50000 + "}"), "lacks a readable runner.json"),
     (lambda d: ((d / "summary.json").unlink(), (d / "summary.json").mkdir()),
      "not a regular file"),
     (lambda d: _outside_link(d, "model.npz"), "symbolic link"),

@@ -65,6 +65,10 @@ def main(args: argparse.Namespace) -> int:
         args.out = args.resume
     else:
         cfg = config_from_args(args)
+        if args.record is not None and cfg.mazes:   # the recording draws [maze] alone
+            raise UserError("--record draws one maze, and this run also runs in "
+                            f"{', '.join(f'[mazes.{n}]' for n in cfg.mazes)}: record a run "
+                            "without other mazes")
     # The lock comes before any look into the folder: one writer per run folder.
     with RunFolder(args.out) as folder:
         if args.resume is not None:
@@ -117,6 +121,8 @@ def _headline(summary: dict) -> dict:
     for name, ph in summary["phases"].items():
         out[name] = {k: ph[k] for k in ("trials", "correct_rate", "trials_to_criterion",
                                         "wg_nodes_end", "expected_wg_nodes")}
+        if ph["probes"]["phase_trials"]:
+            out[name]["probe_arm_angles_deg"] = ph["probes"]["arm_angles_deg"]
     t = summary["totals"]
     out["totals"] = {k: t[k] for k in ("trials", "decisions", "timeouts", "sim_time_s",
                                        "wall_time_s", "sim_per_wall")}

@@ -56,11 +56,18 @@ def _value(v: Any) -> str:
                                          else _code(ch)) for ch in v) + '"'
     if isinstance(v, (list, tuple)):
         return "[" + ", ".join(_value(x) for x in v) + "]"
+    if isinstance(v, dict) and not v:
+        return "{}"
     raise TypeError(f"cannot write {type(v).__name__} to TOML")
 
 
 def _is_table_list(v: Any) -> bool:
     return isinstance(v, tuple) and bool(v) and all(dataclasses.is_dataclass(x) for x in v)
+
+
+def _is_named_tables(v: Any) -> bool:
+    """A dict of config tables (``[mazes.NAME]``); an empty one writes nothing."""
+    return isinstance(v, dict) and all(dataclasses.is_dataclass(x) for x in v.values())
 
 
 def _emit(obj: Any, path: str, out: list[str]) -> None:
@@ -70,6 +77,9 @@ def _emit(obj: Any, path: str, out: list[str]) -> None:
         v = getattr(obj, f.name)
         if dataclasses.is_dataclass(v):
             tables.append((f.name, v))
+        elif _is_named_tables(v):
+            # Names are TOML bare keys (the loader checks): [mazes.NAME] reads back as written.
+            tables.extend((f"{f.name}.{name}", item) for name, item in v.items())
         elif _is_table_list(v):
             table_lists.append((f.name, v))
         else:
@@ -107,6 +117,9 @@ def iter_keys(obj: Any, path: str = "") -> Iterator[tuple[str, Any, str]]:
         full = f"{path}.{f.name}" if path else f.name
         if dataclasses.is_dataclass(v):
             yield from iter_keys(v, full)
+        elif _is_named_tables(v) and v:
+            for name, item in v.items():
+                yield from iter_keys(item, f"{full}.{name}")
         elif _is_table_list(v):
             yield from iter_keys(v[0], full + "[]")
         else:

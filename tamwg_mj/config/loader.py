@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
+import re
 import tomllib
 import types
 import typing
@@ -101,6 +102,8 @@ def _convert(value: Any, tp: Any, key: str, multiline: bool = False) -> Any:
             except ConfigError as exc:
                 errors.append(exc.problem)
         raise ConfigError(key, errors[0] if errors else "unsupported value")
+    if origin is dict:
+        return _named_tables(value, args[1], key)
     if dataclasses.is_dataclass(tp):
         if not isinstance(value, dict):
             raise ConfigError(key, f"expected a table, got {type(value).__name__}")
@@ -145,6 +148,26 @@ def _convert(value: Any, tp: Any, key: str, multiline: bool = False) -> Any:
     raise ConfigError(key, f"unsupported config type {_type_name(tp)}")
 
 
+MAX_NAMED = 16            # named tables in one table (``[mazes.NAME]``)
+# A name that is a TOML bare key, so config.toml writes it back as it was read.
+_NAME_RE = re.compile(r"[A-Za-z0-9_-]{1,64}")
+
+
+def _named_tables(value: Any, tp: Any, key: str) -> dict[str, Any]:
+    """``[key.NAME]`` tables: name -> a ``tp`` dataclass, each name a TOML bare key."""
+    if not isinstance(value, dict):
+        raise ConfigError(key, f"expected tables [{key}.NAME], got {type(value).__name__}")
+    if len(value) > MAX_NAMED:
+        raise ConfigError(key, f"{len(value)} tables; at most {MAX_NAMED} are allowed")
+    out = {}
+    for name, table in value.items():
+        if not _NAME_RE.fullmatch(name):
+            raise ConfigError(f"{key}.{name}", "a name is 1 to 64 letters, digits, '_' or "
+                              "'-': rename the table")
+        out[name] = _convert(table, tp, f"{key}.{name}")
+    return out
+
+
 def build(cls: type[T], data: dict[str, Any] | None = None, *, prefix: str = "") -> T:
     """Instantiate dataclass ``cls`` from ``data``; fields absent from ``data`` keep defaults."""
     data = dict(data or {})
@@ -184,5 +207,7 @@ def to_dict(obj: Any) -> Any:
         return {f.name: to_dict(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
     if isinstance(obj, (list, tuple)):
         return [to_dict(v) for v in obj]
+    if isinstance(obj, dict):
+        return {k: to_dict(v) for k, v in obj.items()}
     return obj
 

@@ -6,15 +6,18 @@ key keeps its default here.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, ClassVar, Literal, get_args
 
 from controllers.config import ControllerConfig
 from tamwg_mj.config.loader import build, read_toml
-from tamwg_mj.errors import check_label, check_ranges, require
+from tamwg_mj.errors import ConfigError, check_label, check_ranges, require
 from tamwg_mj.maze.checks import check_places, check_reachable
 from tamwg_mj.config.maze import MazeConfig
+from tamwg_mj.config.mazeset import (MAIN, check_mazes, maze_named, phase_maze, probe_maze,
+                                     used_mazes)
 from tamwg_mj.config.robot import RobotConfig
 from tamwg_mj.model.params import ModelParams
 
@@ -37,14 +40,50 @@ class PhaseConfig:
     start_order: Literal["cycle", "random"] = "cycle"  # a list of starts: taken in turn, or drawn (seeded)
     # Habituation ends early once the rat has been in every arm [paper 4.1: "both arms"].
     until_all_arms: bool = False   # end the phase once every arm (but the start's) was entered
+    maze: str = ""                 # the maze of its trials: a [mazes.NAME] table; "" = [maze]
+    # Probe trials [O'Keefe 1983, as Guazzelli ran it]: scored apart, no food by default.
+    probe_every: int = 0           # every k-th trial of the phase is a probe (0: none)
+    probes: tuple[int, ...] = ()   # or these trials of the phase (1-based) are probes
+    probe_maze: str = ""           # the maze of the probes: a [mazes.NAME] table; "" = the phase's
+    probe_start: str = ""          # start place of a probe; "" = the probe maze's start
+    probe_food: str = "none"       # the arm end holding food on a probe: "none" or a place
 
     def __post_init__(self) -> None:
         check_label(self.name, "name")
-        check_ranges(self, {"trials": (1, 100_000, "")})
+        check_ranges(self, {"trials": (1, 100_000, ""), "probe_every": (0, 100_000, "")})
         require(bool(self.food), "food", 'must be "none" or a place name')
         if isinstance(self.start, tuple):
             require(len(self.start) >= 1 and all(self.start), "start",
                     "a list of starts needs at least one place name, none empty")
+        self._check_probes()
+
+    def _check_probes(self) -> None:
+        require(not (self.probe_every and self.probes), "probes",
+                "probe_every and probes are both set: keep one of them")
+        require(self.probe_every <= self.trials, "probe_every",
+                f"{self.probe_every} is more than the phase's {self.trials} trials, so no "
+                "trial is a probe: lower it or raise trials")
+        for k in self.probes:
+            require(1 <= k <= self.trials, "probes", f"trial {k} is not a trial of the phase "
+                    f"(1 to {self.trials}): list trial numbers within the phase")
+        require(len(set(self.probes)) == len(self.probes), "probes",
+                f"{list(self.probes)} lists a trial twice: list each once")
+        require(bool(self.probe_food), "probe_food", 'must be "none" or a place name')
+        if not (self.probe_every or self.probes):
+            for key, default in (("probe_maze", ""), ("probe_start", ""),
+                                 ("probe_food", "none")):
+                require(getattr(self, key) == default, key, "is set but the phase has no "
+                        "probes: set probe_every or probes, or remove the key")
+
+    def is_probe(self, phase_trial: int) -> bool:
+        """Is trial ``phase_trial`` (1-based) of this phase a probe?"""
+        if self.probe_every:
+            return phase_trial % self.probe_every == 0
+        return phase_trial in self.probes
+
+    @property
+    def has_probes(self) -> bool:
+        return bool(self.probe_every or self.probes)
 
     @property
     def food_place(self) -> str | None:
@@ -129,6 +168,8 @@ class RunConfig:
     world: Literal["physics", "kinematic"] = "physics"  # physics: MuJoCo robot; kinematic: NSL-like reference
     fdl_backend: FdlBackend = "numba"  # feature detector layers: compiled, or the numpy reference
     maze: MazeConfig = field(default_factory=MazeConfig)
+    # The maze of a phase or of its probes: the same room and posts as [maze] (one rat).
+    mazes: dict[str, MazeConfig] = field(default_factory=dict, hash=False)  # more mazes, for phases and probes: [mazes.NAME] tables with the keys of [maze]
     model: ModelParams = field(default_factory=ModelParams)
     trial: TrialConfig = field(default_factory=TrialConfig)
     phase: tuple[PhaseConfig, ...] = field(default_factory=_paper_protocol)
@@ -151,6 +192,7 @@ class RunConfig:
         self._check_model_size()
         names = [p.name for p in self.phase]
         require(len(set(names)) == len(names), "phase", f"phase names repeat: {names}")
+        check_mazes(self)
         self._check_maze_fits()
 
     def _check_model_size(self) -> None:
@@ -170,22 +212,46 @@ class RunConfig:
                 "are allowed: lower model.fdl.units or model.schema.drl_size")
 
     def _check_maze_fits(self) -> None:
-        """The maze against the robot, and the protocol's places against the maze."""
-        maze, m = self.maze.layout_maze, self.maze
-        r = self.robot.body_radius
-        require(m.corridor_width >= 2 * r + 0.04, "maze.corridor_width",
+        """Every maze against the robot, and the protocol's places against their mazes."""
+        for name in used_mazes(self):
+            self._check_robot_fits(name, maze_named(self, name))
+        for i, phase in enumerate(self.phase):
+            name = phase_maze(phase)
+            m = maze_named(self, name)
+            _places(name, m, phase.starts, f"phase[{i}].start")
+            if phase.food_place is not None:
+                _places(name, m, [phase.food_place], f"phase[{i}].food")
+            for start in phase.starts or (m.start_place or m.layout_maze.start,):
+                p = m.layout_maze.place(start)
+                check_reachable(m.layout_maze, (p.x, p.y))
+            if phase.has_probes:
+                name = probe_maze(phase)
+                m = maze_named(self, name)
+                if phase.probe_start:
+                    _places(name, m, [phase.probe_start], f"phase[{i}].probe_start")
+                if phase.probe_food != "none":
+                    _places(name, m, [phase.probe_food], f"phase[{i}].probe_food")
+
+    def _check_robot_fits(self, name: str, m: MazeConfig) -> None:
+        maze, r = m.layout_maze, self.robot.body_radius
+        table = "maze" if name == MAIN else f"mazes.{name}"
+        require(m.corridor_width >= 2 * r + 0.04, f"{table}.corridor_width",
                 f"{m.corridor_width} m is narrower than the robot needs "
                 f"({2 * r + 0.04:.2f} m for a {r} m body radius)")
         if isinstance(m.start, tuple):
-            require(maze.inside(m.start[0], m.start[1], margin=r), "maze.start",
+            require(maze.inside(m.start[0], m.start[1], margin=r), f"{table}.start",
                     f"({m.start[0]}, {m.start[1]}) leaves no room for the robot inside the maze")
-        for i, phase in enumerate(self.phase):
-            check_places(maze, phase.starts, f"phase[{i}].start", ends_only=True)
-            if phase.food_place is not None:
-                check_places(maze, [phase.food_place], f"phase[{i}].food", ends_only=True)
-            for start in phase.starts or (m.start_place or maze.start,):
-                p = maze.place(start)
-                check_reachable(maze, (p.x, p.y))
+
+
+def _places(name: str, maze: MazeConfig, places: Iterable[str], key: str) -> None:
+    """The places a phase key names are arm ends of its maze (named in the error unless it
+    is [maze])."""
+    try:
+        check_places(maze.layout_maze, places, key, ends_only=True)
+    except ConfigError as exc:
+        if name == MAIN:
+            raise
+        raise ConfigError(exc.key, f"in maze '{name}': {exc.problem}") from None
 
 
 def load_run_config(path: str | Path | None = None, overrides: dict[str, Any] | None = None

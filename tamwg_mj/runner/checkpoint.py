@@ -25,7 +25,7 @@ from tamwg_mj.files import atomic_write_bytes, parse_json, read_regular
 from tamwg_mj.model.state_io import check_compatible, read_saved, restore_agent, save_agent
 from tamwg_mj.runner.runfolder import CHECKPOINT_NAME, child, remove_entry
 
-FORMAT_VERSION = 2
+FORMAT_VERSION = 3       # 3: trial lines mark probes and name the maze and the arm angle
 MAX_JSON_BYTES = 2**20      # checkpoint.json and runner.json hold a few hundred bytes
 POINTER = "checkpoint.json"
 

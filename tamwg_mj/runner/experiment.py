@@ -17,17 +17,18 @@ import time
 from pathlib import Path
 from typing import Any, Callable
 
-import numpy as np
-
 from tamwg_mj.accel import fdl_kernel
 from tamwg_mj.config.dump import to_toml
 from tamwg_mj.config.loader import to_dict
-from tamwg_mj.config.run import PhaseConfig, RunConfig, load_run_config
+from tamwg_mj.config.maze import MazeConfig
+from tamwg_mj.config.mazeset import MAIN, run_bounds
+from tamwg_mj.config.run import RunConfig, load_run_config
 from tamwg_mj.errors import UserError
 from tamwg_mj.files import atomic_write_bytes, parse_json, read_regular
 from tamwg_mj.model.agent import TamWgAgent
 from tamwg_mj.runner.checkpoint import (POINTER, RunState, has_checkpoint, read_checkpoint,
                                         run_identity, write_checkpoint)
+from tamwg_mj.runner.plan import TrialPlan, arms_to_visit, plan_trial, trial_start  # noqa: F401
 from tamwg_mj.runner.runfolder import RunFolder
 from tamwg_mj.runner.summary import summarise
 from tamwg_mj.runner.trial import StepHook, TrialRecord, run_trial
@@ -42,13 +43,35 @@ SUMMARY_FILE = "summary.json"
 MAX_TRIALS_BYTES = 2**30   # 100000 trials of a few hundred bytes each fit many times over
 
 
-def make_world(cfg: RunConfig) -> TrialWorld:
-    """The world the config asks for."""
+def make_world(cfg: RunConfig, maze: MazeConfig | None = None) -> TrialWorld:
+    """The world the config asks for, built around ``maze`` (None: ``[maze]``)."""
+    maze = cfg.maze if maze is None else maze
     if cfg.world == "kinematic":
         from tamwg_mj.worlds.kinematic import KinematicWorld
-        return KinematicWorld(cfg.maze, cfg.robot.reach_radius, cfg.robot.body_radius)
+        return KinematicWorld(maze, cfg.robot.reach_radius, cfg.robot.body_radius)
     from tamwg_mj.worlds.physics import PhysicsWorld
-    return PhysicsWorld(cfg)
+    return PhysicsWorld(cfg, maze)
+
+
+class MazeWorlds:
+    """One world per maze of the run, each built when its first trial comes; the rat is
+    carried between them. ``main``: a world the caller made for ``[maze]`` (kept open)."""
+
+    def __init__(self, cfg: RunConfig, main: TrialWorld | None = None) -> None:
+        self.cfg = cfg
+        self.given = {MAIN: main} if main is not None else {}
+        self.own: dict[str, TrialWorld] = {}
+
+    def get(self, plan: TrialPlan) -> TrialWorld:
+        world = self.given.get(plan.maze_name, self.own.get(plan.maze_name))
+        if world is None:
+            world = self.own[plan.maze_name] = make_world(self.cfg, plan.maze)
+        return world
+
+    def close(self) -> None:
+        for world in self.own.values():
+            world.close()
+        self.own.clear()
 
 
 def resume_config(run_dir: Path) -> RunConfig:
@@ -62,7 +85,7 @@ def resume_config(run_dir: Path) -> RunConfig:
 
 _RECORD_FIELDS = {f.name: f.type for f in dataclasses.fields(TrialRecord)}
 _JSON_TYPES = {"str": str, "int": int, "bool": bool, "float": (int, float),
-               "list[str]": list}
+               "list[str]": list, "int | None": (int, type(None))}
 
 
 def _record(line: str) -> TrialRecord | None:
@@ -76,7 +99,7 @@ def _record(line: str) -> TrialRecord | None:
     for key, tp in _RECORD_FIELDS.items():
         v = data[key]
         if not isinstance(v, _JSON_TYPES[str(tp)]) or (
-                tp in ("int", "float") and isinstance(v, bool)):
+                tp in ("int", "float", "int | None") and isinstance(v, bool)):
             return None
     if not all(isinstance(a, str) for a in data["arms"]):
         return None
@@ -108,31 +131,10 @@ def _line(rec: TrialRecord) -> str:
 
 def build_agent(cfg: RunConfig) -> TamWgAgent:
     """The model of a run, on the feature detector backend the config names: it knows the
-    landmarks' identities and the extent of its maps, never the maze."""
-    return TamWgAgent(cfg.model, tuple(p.colour for p in cfg.maze.posts),
-                      cfg.maze.layout_maze.bounds, cfg.seed,
-                      fdl_kernel=fdl_kernel(cfg.fdl_backend))
-
-
-def trial_start(cfg: RunConfig, phase: PhaseConfig, phase_trial: int, trial: int) -> str:
-    """The start place of a trial: the phase's (in turn or drawn, seeded by the trial so a
-    resumed run draws the same), else the maze's."""
-    starts = phase.starts
-    if not starts:
-        return cfg.maze.start_place or cfg.maze.layout_maze.start
-    if phase.start_order == "random":
-        rng = np.random.default_rng(np.random.SeedSequence([cfg.seed, trial, 0x57A7]))
-        return starts[int(rng.integers(len(starts)))]
-    return starts[(phase_trial - 1) % len(starts)]
-
-
-def arms_to_visit(cfg: RunConfig, phase: PhaseConfig) -> set[str]:
-    """The arms a phase that runs until every arm was entered waits for: all but the
-    start arms'."""
-    layout = cfg.maze.layout_maze
-    starts = phase.starts or (cfg.maze.start_place or layout.start,)
-    start_arms = {layout.arm_at(*cfg.maze.place_pose(s)[:2]) for s in starts}
-    return set(layout.arms) - start_arms
+    landmarks' identities (the posts every maze of the run shares) and the extent of its
+    maps (every maze of the run), never a maze."""
+    return TamWgAgent(cfg.model, tuple(p.colour for p in cfg.maze.posts), run_bounds(cfg),
+                      cfg.seed, fdl_kernel=fdl_kernel(cfg.fdl_backend))
 
 
 def run_experiment(cfg: RunConfig, out_dir: Path, *, world: TrialWorld | None = None,
@@ -204,9 +206,7 @@ def _run_locked(cfg: RunConfig, out_dir: Path, folder: RunFolder, world: TrialWo
     resumed_at = state.trials_done if resume else None
     # Wall time of the trials an earlier (killed) session ran, so totals cover the whole run.
     prior_wall = sum(r.wall_time_s for r in records)
-    own_world = world is None and not state.finished
-    if world is None and not state.finished:
-        world = make_world(cfg)
+    worlds = MazeWorlds(cfg, world)
     try:
         with trials_path.open("a") as fh:
             while state.phase_index < len(cfg.phase):
@@ -217,9 +217,11 @@ def _run_locked(cfg: RunConfig, out_dir: Path, folder: RunFolder, world: TrialWo
                 while True:
                     k = state.phase_trial + 1
                     n = state.trials_done + 1
-                    rec = run_trial(world, agent, cfg.maze, phase, cfg.trial, phase_trial=k,
-                                    trial=n, start=trial_start(cfg, phase, k, n),
-                                    on_step=on_step)
+                    plan = plan_trial(cfg, phase, k, n)
+                    rec = run_trial(worlds.get(plan), agent, plan.maze, phase, cfg.trial,
+                                    phase_trial=k, trial=n, start=plan.start,
+                                    on_step=on_step, probe=plan.probe,
+                                    maze_name=plan.maze_name)
                     records.append(rec)
                     t0 = time.perf_counter()
                     fh.write(_line(rec))
@@ -227,7 +229,7 @@ def _run_locked(cfg: RunConfig, out_dir: Path, folder: RunFolder, world: TrialWo
                     os.fsync(fh.fileno())
                     t1 = time.perf_counter()
                     state.phase_trial, state.trials_done = k, state.trials_done + 1
-                    for arm in rec.arms:
+                    for arm in [] if rec.probe else rec.arms:   # a probe's maze is another
                         if arm not in state.arms_seen:
                             state.arms_seen.append(arm)
                     explored = to_visit <= set(state.arms_seen)
@@ -246,8 +248,7 @@ def _run_locked(cfg: RunConfig, out_dir: Path, folder: RunFolder, world: TrialWo
                     if phase_over:
                         break
     finally:
-        if own_world and world is not None:
-            world.close()
+        worlds.close()
     summary = summarise(records, cfg, state.phase_nodes,
                         wall_time_s=prior_wall + time.perf_counter() - wall0, config=to_dict(cfg))
     summary["resumed_at_trial"] = resumed_at

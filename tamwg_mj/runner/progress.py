@@ -31,7 +31,8 @@ class Progress:
         width = 24
         filled = int(width * self.done / max(self.total, 1))
         bar = "#" * filled + "-" * (width - filled)
-        line = (f"[{bar}] {self.done:3d}/{self.total} {rec.phase} {rec.phase_trial:2d} "
+        probe = f" probe({rec.maze})" if rec.probe else ""
+        line = (f"[{bar}] {self.done:3d}/{self.total} {rec.phase} {rec.phase_trial:2d}{probe} "
                 f"choice={rec.choice:<5} {rec.outcome:<7} nodes={rec.wg_nodes} "
                 f"{time.perf_counter() - self.t0:6.1f}s")
         if self.tty:

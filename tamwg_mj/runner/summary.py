@@ -8,6 +8,8 @@ from typing import Any
 
 from perception.ahead import direction_depths
 from perception.openings import opening_depth
+from tamwg_mj.config.maze import MazeConfig
+from tamwg_mj.config.mazeset import maze_named, phase_maze
 from tamwg_mj.config.run import RunConfig
 from tamwg_mj.maze.checks import expected_wg_nodes
 from tamwg_mj.runner.trial import TrialRecord, is_correct
@@ -40,9 +42,10 @@ def package_versions() -> dict[str, str | None]:
     return out
 
 
-def expected_nodes(cfg: RunConfig) -> int:
-    """World-graph nodes the paper's rule gives for this maze after full exploration."""
-    return _expected(cfg.maze.layout_maze, cfg.robot.body_radius)
+def expected_nodes(cfg: RunConfig, maze: MazeConfig | None = None) -> int:
+    """World-graph nodes the paper's rule gives for ``maze`` (None: ``[maze]``) after full
+    exploration."""
+    return _expected((maze or cfg.maze).layout_maze, cfg.robot.body_radius)
 
 
 @lru_cache(maxsize=16)
@@ -51,9 +54,23 @@ def _expected(maze: Any, half_width: float) -> int:
                              direction_depths(opening_depth(maze.corridor_width)))
 
 
+def probe_summary(records: list[TrialRecord]) -> dict[str, Any]:
+    """A phase's probe trials: when they came, where and what the rat chose."""
+    probes = [r for r in records if r.probe]
+    return {
+        "phase_trials": [r.phase_trial for r in probes],
+        "trials": [r.trial for r in probes],
+        "mazes": [r.maze for r in probes],
+        "choices": [r.choice for r in probes],
+        "arm_angles_deg": [r.arm_angle_deg for r in probes],
+        "rewarded": sum(r.rewarded for r in probes),
+    }
+
+
 def phase_summary(records: list[TrialRecord], wg_nodes_end: int | None,
                   expected: int | None = None) -> dict[str, Any]:
-    correct = [is_correct(r) for r in records]
+    # Probes are scored apart: the correct rate and the criterion count the regular trials.
+    correct = [is_correct(r) for r in records if not r.probe]
     scored = [c for c in correct if c is not None]
     return {
         "trials": len(records),
@@ -64,23 +81,30 @@ def phase_summary(records: list[TrialRecord], wg_nodes_end: int | None,
         "choices": [r.choice for r in records],
         "outcomes": {o: sum(r.outcome == o for r in records) for o in OUTCOMES},
         "sim_time_s": round(sum(r.sim_time_s for r in records), 6),
+        "probes": probe_summary(records),
     }
+
+
+def maze_summary(cfg: RunConfig, maze: MazeConfig) -> dict[str, Any]:
+    layout = maze.layout_maze
+    return {"preset": maze.preset, "places": list(layout.place_names), "arms": list(layout.arms),
+            "expected_wg_nodes": expected_nodes(cfg, maze)}
 
 
 def summarise(records: list[TrialRecord], cfg: RunConfig, phase_nodes: dict[str, int], *,
               wall_time_s: float, config: dict[str, Any]) -> dict[str, Any]:
     phases = {}
-    expected = expected_nodes(cfg)
     for phase in cfg.phase:
         recs = [r for r in records if r.phase == phase.name]
+        expected = expected_nodes(cfg, maze_named(cfg, phase_maze(phase)))
         phases[phase.name] = phase_summary(recs, phase_nodes.get(phase.name), expected)
     sim = sum(r.sim_time_s for r in records)
     return {
-        "format_version": 1,
+        "format_version": 2,       # 2: probes per phase, the run's other mazes
         "seed": cfg.seed,
         "world": cfg.world,
-        "maze": {"preset": cfg.maze.preset, "places": list(cfg.maze.layout_maze.place_names),
-                 "arms": list(cfg.maze.layout_maze.arms), "expected_wg_nodes": expected},
+        "maze": maze_summary(cfg, cfg.maze),
+        "mazes": {name: maze_summary(cfg, maze) for name, maze in cfg.mazes.items()},
         "phases": phases,
         "totals": {
             "trials": len(records),

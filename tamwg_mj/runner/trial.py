@@ -14,8 +14,10 @@ from typing import Callable
 from perception.openings import opening_depth
 from perception.percept import Percept
 from tamwg_mj.config.maze import MazeConfig
+from tamwg_mj.config.mazeset import MAIN
 from tamwg_mj.config.run import PhaseConfig, TrialConfig
 from tamwg_mj.errors import TrialStopped
+from tamwg_mj.maze import Maze
 from tamwg_mj.model.agent import Decision, FoodSignal, TamWgAgent
 from tamwg_mj.worlds.base import Sensed, TrialWorld
 
@@ -43,6 +45,9 @@ class TrialRecord:
     start: str = ""         # the start place
     end_place: str = "none"  # the end place where the trial ended, or "none"
     arms: list[str] = field(default_factory=list)   # every arm entered, in order
+    probe: bool = False     # a probe trial: scored apart from the phase
+    maze: str = MAIN        # the maze it ran in: "main" ([maze]) or a [mazes.NAME] table
+    arm_angle_deg: int | None = None  # the choice's direction, clockwise from the start heading
 
 
 def perceives_dead_end(percept: Percept, depth: float) -> bool:
@@ -55,14 +60,29 @@ def perceives_dead_end(percept: Percept, depth: float) -> bool:
 StepHook = Callable[[Sensed, Decision, TamWgAgent], None]
 
 
+def arm_angle(layout: Maze, arm: str | None, start_heading_deg: float) -> int | None:
+    """The direction of ``arm`` (out along its end stretch, from the maze into the dead end),
+    in degrees CLOCKWISE from the start heading, in (-180, 180]: on a T from its base the left
+    arm is -90, the right +90; None when no arm was entered."""
+    end = None if arm is None else next((p for p in layout.ends if p.arm == arm), None)
+    if end is None or end.heading_deg is None:
+        return None
+    # An end place faces out of its dead end: the arm runs the opposite way.
+    cw = round((start_heading_deg - (end.heading_deg + 180.0)) % 360.0)
+    return cw - 360 if cw > 180 else cw
+
+
 def run_trial(world: TrialWorld, agent: TamWgAgent, maze: MazeConfig, phase: PhaseConfig,
               trial_cfg: TrialConfig, *, phase_trial: int, trial: int, start: str,
-              on_step: StepHook | None = None) -> TrialRecord:
-    """Run one trial from place ``start`` and return its record."""
+              on_step: StepHook | None = None, probe: bool = False,
+              maze_name: str = MAIN) -> TrialRecord:
+    """Run one trial from place ``start`` of ``maze`` (named ``maze_name``) and return its
+    record; a probe has the phase's probe food (none by default) and is marked so."""
     wall0 = time.perf_counter()
     layout = maze.layout_maze
     pose = maze.place_pose(start)
-    food = phase.food_place
+    food_arm = phase.probe_food if probe else phase.food
+    food = None if food_arm == "none" else food_arm
     world.start_trial(food_xy=None if food is None else maze.food_xy(food), start_pose=pose,
                       trial=trial)
     agent.reset_trial((pose[0], pose[1]))
@@ -114,17 +134,19 @@ def run_trial(world: TrialWorld, agent: TamWgAgent, maze: MazeConfig, phase: Pha
         end_place = food
     nodes = agent.WorldGraphL
     return TrialRecord(
-        phase=phase.name, phase_trial=phase_trial, trial=trial, food_arm=phase.food,
+        phase=phase.name, phase_trial=phase_trial, trial=trial, food_arm=food_arm,
         choice=arms[0] if arms else "none", rewarded=rewarded, outcome=outcome,
         decisions=decisions, sim_time_s=round(sim_now - (sim0 or 0.0), 6),
         wall_time_s=round(time.perf_counter() - wall0, 4),
         path_length_m=round(path, 6), wg_nodes=nodes.n_nodes, wg_edges=nodes.n_arcs,
         affordance_states=agent.AffordancesSL.n_states, merges=nodes.merges,
-        blocked_moves=blocked, start=start, end_place=end_place, arms=arms)
+        blocked_moves=blocked, start=start, end_place=end_place, arms=arms, probe=probe,
+        maze=maze_name, arm_angle_deg=arm_angle(layout, arms[0] if arms else None, pose[2]))
 
 
 def is_correct(record: TrialRecord) -> bool | None:
-    """Did the rat choose the arm with food? None when there is no food."""
-    if record.food_arm == "none":
+    """Did the rat choose the arm with food? None when there is no food, and on a probe
+    (scored apart from its phase)."""
+    if record.food_arm == "none" or record.probe:
         return None
     return record.choice == record.food_arm

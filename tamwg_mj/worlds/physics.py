@@ -47,17 +47,19 @@ def scene_spec(maze: MazeConfig, robot: RobotConfig) -> SceneSpec:
 class PhysicsWorld:
     """A MuJoCo maze with the wheeled robot."""
 
-    def __init__(self, cfg: RunConfig) -> None:
+    def __init__(self, cfg: RunConfig, maze: MazeConfig | None = None) -> None:
+        """The robot of ``cfg`` in ``maze`` (None: the config's ``[maze]``)."""
         from tamwg_mj.sim.world import World   # the only import of the MuJoCo layer
 
         self.cfg = cfg
-        self.world = World(cfg.maze, cfg.robot)
+        maze = cfg.maze if maze is None else maze
+        self.world = World(maze, cfg.robot)
         self.executor = MotionExecutor(self.world, cfg.controller,
                                        wheel_base_m=cfg.robot.wheel_base)
         self.fault_rng = np.random.default_rng(np.random.SeedSequence([cfg.seed, 0, 0xFA]))
         self.slip = OdometrySlip(cfg.faults.wheel_slip)
         self.timer = StageTimer()
-        self.scene = scene_spec(cfg.maze, cfg.robot)
+        self.scene = scene_spec(maze, cfg.robot)
 
     def start_trial(self, *, food_xy: tuple[float, float] | None,
                     start_pose: tuple[float, float, float], trial: int) -> None:
