@@ -1,7 +1,6 @@
 """kill -9 at random moments, 20 times, including before the first checkpoint: the run,
 resumed after every kill, ends with the trials of an uninterrupted run (issue 15)."""
 
-import json
 import os
 import signal
 import subprocess
@@ -12,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from tamwg_mj.cli import main
+from run_lines import trial_lines
 
 KILLS = 20
 # ~170 kinematic trials: long enough that all 20 kills land inside the run.
@@ -20,15 +20,6 @@ PROTOCOL = ('world = "kinematic"\nseed = 11\n'
             '[[phase]]\nname = "training"\ntrials = 60\nfood = "left"\n'
             '[[phase]]\nname = "testing"\ntrials = 100\nfood = "right"\n')
 CMD = [sys.executable, "-m", "tamwg_mj.cli", "run", "--quiet"]
-
-
-def _lines(folder: Path) -> list[dict]:
-    out = []
-    for line in (folder / "trials.jsonl").read_text().splitlines():
-        rec = json.loads(line)
-        rec.pop("wall_time_s")
-        out.append(rec)
-    return out
 
 
 def _count(path: Path) -> int:
@@ -89,6 +80,6 @@ def test_twenty_kills_then_resume_equal_an_uninterrupted_run(tmp_path):
         assert proc.wait(timeout=120) == 0, proc.stderr.read()
         if (out / "summary.json").exists():
             break
-    assert _lines(out) == _lines(ref), moments
+    assert trial_lines(out) == trial_lines(ref), moments
     assert sorted(n for n in os.listdir(out) if n.startswith("ckpt-")) == [f"ckpt-{total:04d}"]
     assert not [n for n in os.listdir(out) if n.endswith(".tmp")]

@@ -16,6 +16,7 @@ from tamwg_mj.runner import experiment
 from tamwg_mj.runner.checkpoint import FORMAT_VERSION
 from tamwg_mj.runner.experiment import run_experiment
 from tamwg_mj.runner.runfolder import RunFolder
+from run_lines import trial_lines
 
 SHORT = ('world = "kinematic"\nseed = {seed}\n'
          '[[phase]]\nname = "habituation"\ntrials = 3\nfood = "none"\n'
@@ -26,16 +27,6 @@ def _config(tmp_path: Path, seed: int = 4) -> Path:
     p = tmp_path / f"short{seed}.toml"
     p.write_text(SHORT.format(seed=seed))
     return p
-
-
-def _lines(folder: Path) -> list[dict]:
-    """trials.jsonl without wall times (which vary from run to run)."""
-    out = []
-    for line in (folder / "trials.jsonl").read_text().splitlines():
-        rec = json.loads(line)
-        rec.pop("wall_time_s")
-        out.append(rec)
-    return out
 
 
 def _run(*args: str) -> int:
@@ -103,7 +94,7 @@ def test_force_unlinks_symlinks_never_their_targets(tmp_path, ref):
     (ref / "summary.json").symlink_to(tmp_path)            # a link to a folder, too
     assert _run("--config", str(_config(tmp_path)), "--out", str(ref), "--force") == 0
     assert outside.read_text() == "precious\n"
-    assert not (ref / "trials.jsonl").is_symlink() and len(_lines(ref)) == 6
+    assert not (ref / "trials.jsonl").is_symlink() and len(trial_lines(ref)) == 6
     assert (tmp_path / "precious").exists() is False and (tmp_path / "ref").is_dir()
 
 
@@ -162,7 +153,7 @@ def test_two_concurrent_runs_one_runs_one_is_refused(tmp_path, ref):
     assert codes == [0, 2], results
     err = next(e for code, e in results if code == 2).strip().splitlines()
     assert len(err) == 1 and ("in use" in err[0] or "already holds a run" in err[0])
-    assert _lines(out) == _lines(ref)
+    assert trial_lines(out) == trial_lines(ref)
 
 
 # --- a checkpoint belongs to its run -----------------------------------------------------
@@ -186,7 +177,7 @@ def test_stale_checkpoint_of_an_earlier_run_is_never_resumed(tmp_path):
     assert not (out / "checkpoint.json").exists()
     assert _run("--resume", str(out)) == 0
     run_experiment(seed1, tmp_path / "ref1")
-    assert _lines(out) == _lines(tmp_path / "ref1")
+    assert trial_lines(out) == trial_lines(tmp_path / "ref1")
 
 
 @pytest.mark.parametrize("edit", ["seed = 4", 'world = "kinematic"', "trials = 3  # number"])
@@ -210,7 +201,7 @@ def test_killed_before_the_first_checkpoint_resumes_from_the_start(tmp_path, ref
         run_experiment(load_run_config(_config(tmp_path)), out, on_trial=_crash_after(1))
     (out / "checkpoint.json").unlink()          # as if killed just before the pointer
     assert _run("--resume", str(out)) == 0
-    assert _lines(out) == _lines(ref)
+    assert trial_lines(out) == trial_lines(ref)
 
 
 def test_old_checkpoint_folders_and_temp_files_are_cleaned(tmp_path, ref):
@@ -224,7 +215,7 @@ def test_old_checkpoint_folders_and_temp_files_are_cleaned(tmp_path, ref):
     names = sorted(os.listdir(out))
     assert names == [".lock", "checkpoint.json", "ckpt-0006", "config.toml", "summary.json",
                      "trials.jsonl"]
-    assert _lines(out) == _lines(ref)
+    assert trial_lines(out) == trial_lines(ref)
 
 
 @pytest.mark.parametrize("damage,needle", [
@@ -309,7 +300,7 @@ def test_disk_full_gives_one_line_and_the_run_resumes(tmp_path, capsys, ref, mon
     _one_line(capsys, "No space left on device")
     monkeypatch.setattr(experiment, "write_checkpoint", real)
     assert _run("--resume", str(out)) == 0
-    assert _lines(out) == _lines(ref)
+    assert trial_lines(out) == trial_lines(ref)
 
 
 def test_a_file_size_limit_gives_one_line_and_the_run_resumes(tmp_path, ref):
@@ -324,7 +315,7 @@ def test_a_file_size_limit_gives_one_line_and_the_run_resumes(tmp_path, ref):
     assert proc.returncode == 2 and len(err) == 1 and "File too large" in err[0], proc.stderr
     assert not [n for n in os.listdir(out) if n.endswith(".tmp")]
     assert _run("--resume", str(out)) == 0
-    assert _lines(out) == _lines(ref)
+    assert trial_lines(out) == trial_lines(ref)
 
 
 def test_summary_is_strict_json(ref):

@@ -87,8 +87,10 @@ def _check_string(value: str, key: str, multiline: bool) -> str:
     return value
 
 
-def _convert(value: Any, tp: Any, key: str, multiline: bool = False) -> Any:
-    """Convert one TOML value to the annotated type, or raise ConfigError naming ``key``."""
+def _convert(value: Any, tp: Any, key: str, multiline: bool = False,
+             siblings: tuple[str, ...] = ()) -> Any:
+    """Convert one TOML value to the annotated type, or raise ConfigError naming ``key``
+    (``siblings``: the other keys of its table, for a did-you-mean)."""
     origin = typing.get_origin(tp)
     args = typing.get_args(tp)
     if origin in (typing.Union, types.UnionType):
@@ -103,7 +105,7 @@ def _convert(value: Any, tp: Any, key: str, multiline: bool = False) -> Any:
                 errors.append(exc.problem)
         raise ConfigError(key, errors[0] if errors else "unsupported value")
     if origin is dict:
-        return _named_tables(value, args[1], key)
+        return _named_tables(value, args[1], key, siblings)
     if dataclasses.is_dataclass(tp):
         if not isinstance(value, dict):
             raise ConfigError(key, f"expected a table, got {type(value).__name__}")
@@ -153,7 +155,7 @@ MAX_NAMED = 16            # named tables in one table (``[mazes.NAME]``)
 _NAME_RE = re.compile(r"[A-Za-z0-9_-]{1,64}")
 
 
-def _named_tables(value: Any, tp: Any, key: str) -> dict[str, Any]:
+def _named_tables(value: Any, tp: Any, key: str, siblings: tuple[str, ...]) -> dict[str, Any]:
     """``[key.NAME]`` tables: name -> a ``tp`` dataclass, each name a TOML bare key."""
     if not isinstance(value, dict):
         raise ConfigError(key, f"expected tables [{key}.NAME], got {type(value).__name__}")
@@ -161,6 +163,11 @@ def _named_tables(value: Any, tp: Any, key: str) -> dict[str, Any]:
         raise ConfigError(key, f"{len(value)} tables; at most {MAX_NAMED} are allowed")
     out = {}
     for name, table in value.items():
+        if not isinstance(table, dict):     # a key written into [mazes] for [maze]
+            close = difflib.get_close_matches(key.rsplit(".", 1)[-1], siblings, n=1)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            raise ConfigError(f"{key}.{name}", f"[{key}] holds named tables [{key}.NAME], "
+                              f"not keys{hint}")
         if not _NAME_RE.fullmatch(name):
             raise ConfigError(f"{key}.{name}", "a name is 1 to 64 letters, digits, '_' or "
                               "'-': rename the table")
@@ -192,7 +199,8 @@ def build(cls: type[T], data: dict[str, Any] | None = None, *, prefix: str = "")
     for name, value in data.items():
         full = f"{prefix}.{name}" if prefix else name
         kwargs[name] = _convert(value, hints[name], full,
-                                multiline=name in getattr(cls, "MULTILINE", ()))
+                                multiline=name in getattr(cls, "MULTILINE", ()),
+                                siblings=tuple(f for f in fields if f != name))
     try:
         return cls(**kwargs)
     except ConfigError as exc:
