@@ -3,6 +3,7 @@ phase's maze or another maze of the same room, run by the same rat and scored ap
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import tomllib
 from pathlib import Path
@@ -16,7 +17,8 @@ from tamwg_mj.config.run import RunConfig, load_run_config
 from tamwg_mj.maze import plus_maze, radial_maze, t_maze
 from tamwg_mj.maze.presets import radial_platform
 from tamwg_mj.runner.experiment import build_agent, run_experiment
-from tamwg_mj.runner.trial import arm_angle
+from tamwg_mj.runner.summary import phase_summary
+from tamwg_mj.runner.trial import TrialRecord, arm_angle, is_correct
 from run_lines import trial_lines
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -154,7 +156,8 @@ def test_probes_are_left_out_of_the_phase_scores(probe_run):
 
 def test_the_same_rat_runs_in_both_mazes(probe_run):
     """One agent throughout; the world graph keeps the T's nodes across the radial probes,
-    and the rat recognises them when it is back on the T."""
+    the rat recognises the T's places where the radial maze overlaps them, and its old T
+    places when it is back on the T; its DynamicRL covers both mazes."""
     cfg, _, lines, per_trial = probe_run
     assert len({a for t in per_trial for a in t["agents"]}) == 1
     nodes = [r["wg_nodes"] for r in lines]
@@ -162,6 +165,8 @@ def test_the_same_rat_runs_in_both_mazes(probe_run):
     first_probe = next(i for i, r in enumerate(lines) if r["probe"])
     t_nodes = set().union(*(t["visited"] for t in per_trial[:first_probe]))
     assert lines[first_probe]["wg_nodes"] > lines[first_probe - 1]["wg_nodes"]  # radial places
+    # The radial maze's south arm stands where the T's base stood: the T's base places.
+    assert per_trial[first_probe]["visited"] & t_nodes
     after = per_trial[first_probe + 1]          # the next T trial
     assert after["visited"] <= t_nodes, "back on the T, the rat is at its old T places"
     bounds = build_agent(cfg).DynamicRL.origin
@@ -254,3 +259,41 @@ def test_a_damaged_probe_field_is_refused_on_resume(tmp_path, capsys):
     assert main(["run", "--resume", str(out), "--quiet"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "line 4 is not a trial record" in err[0], err
+
+
+# --- a phase in another maze; scores without the probes --------------------------------------
+def test_a_phase_runs_in_another_maze_of_the_room(tmp_path):
+    """Habituation on the T, then a phase on a plus maze in the same room (same posts): its
+    trials name the maze, its food and arms are the plus maze's, its map count is the plus
+    maze's."""
+    text = ('world = "kinematic"\nseed = 2\n[mazes.plus]\npreset = "plus"\n' + HABITUATION +
+            '[[phase]]\nname = "plus"\ntrials = 3\nfood = "north"\nmaze = "plus"\n')
+    (tmp_path / "c.toml").write_text(text)
+    cfg = load_run_config(tmp_path / "c.toml")
+    summary = run_experiment(cfg, tmp_path / "r")
+    lines = trial_lines(tmp_path / "r")
+    plus = [r for r in lines if r["phase"] == "plus"]
+    assert [r["maze"] for r in plus] == ["plus"] * 3 and not any(r["probe"] for r in lines)
+    assert all(r["start"] == "south" and r["food_arm"] == "north" for r in plus)
+    assert all(r["choice"] in ("north", "east", "west") for r in plus)
+    assert summary["phases"]["plus"]["expected_wg_nodes"] == 9
+    assert summary["phases"]["habituation"]["expected_wg_nodes"] == 7
+
+
+def test_criterion_and_correct_rate_count_the_regular_trials():
+    base = dict(phase="training", food_arm="left", rewarded=True, outcome="food",
+                decisions=8, sim_time_s=1.0, wall_time_s=0.0, path_length_m=3.5, wg_nodes=7,
+                wg_edges=6, affordance_states=4, merges=0, blocked_moves=0)
+    recs = [TrialRecord(phase_trial=k, trial=k, choice="left", **base) for k in range(1, 9)]
+    probes = {3, 6}
+    recs = [dataclasses.replace(r, probe=True, choice="west", food_arm="none",
+                                rewarded=False, maze="radial", arm_angle_deg=-90)
+            if r.phase_trial in probes else r for r in recs]
+    out = phase_summary(recs, 7, 7)
+    assert out["correct_rate"] == 1.0 and out["trials_to_criterion"] == 1
+    assert out["trials"] == 8 and out["probes"]["phase_trials"] == [3, 6]
+    assert out["probes"]["arm_angles_deg"] == [-90, -90] and out["probes"]["rewarded"] == 0
+    # A probe with food on it is still scored apart.
+    fed = [dataclasses.replace(r, food_arm="left", choice="right") if r.probe else r
+           for r in recs]
+    assert is_correct(fed[2]) is None and phase_summary(fed, 7, 7)["correct_rate"] == 1.0
