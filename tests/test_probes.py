@@ -201,15 +201,17 @@ def test_a_rat_trained_left_on_the_t_probes_at_minus_90(tmp_path):
 
 
 # --- resume: a run with probes is resumed trial for trial -----------------------------------
-@pytest.mark.parametrize("crash_at", [4, 5])
-def test_a_run_with_probes_crashed_then_resumed_equals_uninterrupted(tmp_path, crash_at):
-    """Crashed right after a probe (trial 4: radial) or after the T trial that follows it:
+@pytest.mark.parametrize("after", [0, 1])
+def test_a_run_with_probes_crashed_then_resumed_equals_uninterrupted(tmp_path, after):
+    """Crashed right after the first probe (radial) or after the T trial that follows it:
     the resumed run rebuilds its worlds and gives the uninterrupted run's trials."""
     cfg_path = tmp_path / "c.toml"
     cfg_path.write_text(_config())
     cfg = load_run_config(cfg_path)
     run_experiment(cfg, tmp_path / "ref")
-    assert trial_lines(tmp_path / "ref")[3]["probe"]
+    ref = trial_lines(tmp_path / "ref")
+    crash_at = next(r["trial"] for r in ref if r["probe"]) + after
+    assert crash_at < len(ref)
 
     def crash(rec):
         if rec.trial == crash_at:

@@ -18,6 +18,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from tamwg_mj.config.run import PhaseConfig
+from tamwg_mj.sweep.probes import aggregate_probes, seed_probes
 from tamwg_mj.sweep.stats import T_METHOD, WILSON_METHOD, t_interval, wilson_interval
 
 FORMAT_VERSION = 2
@@ -59,7 +60,9 @@ def read_seed(seed: int, folder: Path) -> SeedResult:
 
 
 def _phase(result: SeedResult, name: str | None) -> list[dict[str, Any]]:
-    return [t for t in result.trials if t["phase"] == name] if name else []
+    # Probes are scored apart (sweep/probes.py): the curves and figures are the regular trials'.
+    return [t for t in result.trials if t["phase"] == name and not t.get("probe")] if name \
+        else []
 
 
 def _frac(trials: list[dict[str, Any]], arm: str | None) -> float | None:
@@ -186,6 +189,9 @@ def aggregate(results: Sequence[SeedResult], phases: Sequence[PhaseConfig], worl
         "testing": _curve(results, roles.testing, roles.testing_arm, roles.trained_arm),
     }
     out["testing_rise"] = _rise(out["curves"]["testing"])
+    probes = aggregate_probes([seed_probes(r.trials) for r in results])
+    if probes:
+        out["probes"] = probes
     out["definitions"] = {
         "habituation_expected_nodes_rate": "fraction of seeds whose world graph has the "
                                            "maze's expected_wg_nodes at the end of "
@@ -200,6 +206,11 @@ def aggregate(results: Sequence[SeedResult], phases: Sequence[PhaseConfig], worl
                                          "began, else 0 (all testing trials if it never did)",
         "testing_criterion": "median and quartiles over seeds of the testing trial from which "
                              "5 choices in a row are correct",
+        "probes": "per phase with probe trials: each seed's probe arm angles (degrees "
+                  "clockwise from the start heading: -90 the T's left arm, +90 its right; "
+                  "null: no arm), the mean per probe number, the intermediate choices "
+                  "(-45, 0, +45) between the last old-goal (-90) probe and the first "
+                  "new-goal (+90) one, and Spearman's rho of angle against probe number",
         "testing_rise": "trials between the last testing trial on which at most 20% of seeds "
                         "chose the food arm and the first on which at least 80% did",
         "choice": "the first arm entered (but the start's); a trial that enters no arm "

@@ -247,3 +247,37 @@ def grid_headlines(grid: dict[str, Any], path: Path) -> Path:
     fig.suptitle(f"Headline figures by setting ({worlds} world; {len(grid['seeds'])} seeds "
                  f"a group): {', '.join(grid['keys'])}", fontsize=11)
     return _save(fig, path)
+
+
+PROBES_PNG = "probes.png"
+
+
+def probe_angles(agg: dict[str, Any], path: Path) -> Path:
+    """O'Keefe's figure: the probe arm's angle from the start heading against probe number,
+    each seed faint, the mean bold, one panel per phase with probes."""
+    phases = agg["probes"]
+    fig, axes = plt.subplots(1, len(phases), figsize=(6.2 * len(phases), 4.4), dpi=120,
+                             squeeze=False)
+    for ax, (name, ph) in zip(axes[0], phases.items()):
+        for angles in ph["angles"]:
+            pts = [(k, a) for k, a in enumerate(angles, 1) if a is not None]
+            if pts:
+                ax.plot(*zip(*pts), "-", color="0.6", lw=0.8, alpha=0.45)
+        mean = [(k, m) for k, m in enumerate(ph["mean_angle"], 1) if m is not None]
+        if mean:
+            ax.plot(*zip(*mean), "-o", color="tab:blue", lw=2.2, ms=4, label="mean over seeds")
+        for y, label in ((-90, "old goal (left)"), (90, "new goal (right)")):
+            ax.axhline(y, color="0.4", lw=0.8, ls=":")
+            ax.text(0.6, y + 6, label, fontsize=8, color="0.3")
+        ax.set_yticks([-180, -135, -90, -45, 0, 45, 90, 135, 180])
+        ax.set_ylim(-190, 190)
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        inter, rho = ph.get("intermediate_mean"), ph.get("spearman_median")
+        ax.set_title(f"{name}: intermediate choices {inter if inter is None else f'{inter:.2f}'}"
+                     f", median rho {rho if rho is None else f'{rho:.2f}'}", fontsize=10)
+        ax.set_xlabel("probe number")
+        ax.set_ylabel("arm angle from the start heading (deg, clockwise)")
+    axes[0][0].legend(loc="lower right", fontsize=8)
+    fig.suptitle(f"Probe choices ({agg['world']} world, {len(agg['seeds'])} seeds)")
+    fig.tight_layout()
+    return _save(fig, path)

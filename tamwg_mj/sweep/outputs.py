@@ -14,7 +14,7 @@ from tamwg_mj.sweep.aggregate import SeedResult, aggregate, read_seed
 from tamwg_mj.sweep.scheduler import SeedOutcome
 
 AGGREGATE_FILE = "aggregate.json"
-FIGURES = ("learning_curves.png", "world_graph_habituation.png")
+FIGURES = ("learning_curves.png", "world_graph_habituation.png", "probes.png")
 GRID_PNG = "grid_headlines.png"       # a grid's headline figures, group by group
 
 
@@ -67,11 +67,14 @@ def timing(jobs: int, wall_time_s: float, outcomes: Sequence[SeedOutcome]) -> di
 
 def write_figures(agg: dict[str, Any], maze: Any, out: Path, copy_to: Path | None) -> None:
     """The learning curves and the world graph into ``out`` (and copies into ``copy_to``)."""
-    from tamwg_mj.sweep.figures import learning_curves, read_graph, world_graph
+    from tamwg_mj.sweep.figures import (PROBES_PNG, learning_curves, probe_angles, read_graph,
+                                        world_graph)
     from tamwg_mj.sweep.scheduler import seed_dir
     from tamwg_mj.sweep.worker import GRAPH_FILE
 
     paths = [learning_curves(agg, out / "learning_curves.png")]
+    if agg.get("probes"):
+        paths.append(probe_angles(agg, out / PROBES_PNG))
     graphs = [(s, read_graph(seed_dir(out, s) / GRAPH_FILE)) for s in agg["seeds"]]
     graphs = [(s, g) for s, g in graphs if g is not None]
     if graphs:
