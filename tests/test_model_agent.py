@@ -87,3 +87,24 @@ def test_kinematic_t_maze_reproduces_the_paper(tmp_path, seed):
     assert ph["testing"]["choices"][20:30].count("right") >= 8
     lines = (tmp_path / "trials.jsonl").read_text().splitlines()
     assert len(lines) == summary["totals"]["trials"]
+
+
+@pytest.mark.parametrize("in_place_m,same_node", [(0.1, True), (0.0, False)])
+def test_a_turn_where_the_rat_stands_is_no_new_place(in_place_m, same_node):
+    """At the junction facing north the rat sees left, right and back open; turned west where
+    it stands it sees ahead, right and back: another (egocentric) affordance state, but the
+    same place, so the same world-graph node (``WGParams.in_place_m``; 0 gives the old rule)."""
+    from tamwg_mj.model.agent import Decision
+    params = ModelParams(wg=WGParams(in_place_m=in_place_m))
+    agent = TamWgAgent(params, LANDMARKS, BOUNDS, 0)
+    world = KinematicWorld(MAZE, 0.2)
+    world.start_trial(food_xy=None, start_pose=(0.0, 2.25, 90.0))
+    agent.reset_trial((0.0, 2.25))
+    first = world.sense()
+    d1 = agent.step(first.percept, first.odometry)
+    world.act(Decision(90.0, 180.0, 0.0))
+    second = world.sense()
+    d2 = agent.step(second.percept, second.odometry)
+    assert d2.diagnostics["aff_changed"]
+    assert (d2.diagnostics["wg_node"] == d1.diagnostics["wg_node"]) == same_node
+    assert agent.WorldGraphL.n_nodes == (1 if same_node else 2)

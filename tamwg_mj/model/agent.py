@@ -8,6 +8,7 @@ MotivationalS sums I; ActionSelectionS picks the winner. The order follows paper
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -168,7 +169,12 @@ class TamWgAgent:
         ipcl = self.InputPCL(wfdl, pifdl, lfdl)
         pcl = self.PlaceCellL(ipcl)
         delta_wg = self.WorldGraphL.reinforce(r, pcl)
-        node = self.WorldGraphL.update(pcl, rat.heading_index, changed, (rat.x, rat.y))
+        # A turn where the rat stands shows the same place from another side: its affordance
+        # pattern (egocentric) changes, but that is no new place (docs/model.md).
+        turned_in_place = self.trial_step > 0 and \
+            math.hypot(*rat.moved) < self.params.wg.in_place_m
+        node = self.WorldGraphL.update(pcl, rat.heading_index, changed and not turned_in_place,
+                                       (rat.x, rat.y))
         ex = self.WorldGraphL.expectations(pcl)
         # Motivation and action selection.
         fields = self.MotivationalS(list(rat.turns), rat.heading_index,

@@ -45,7 +45,7 @@ SANE_RANGES: dict[str, dict[str, tuple[float, float, str]]] = {
                   "no_food_penalty": GAIN, "re_sigma": WIDTH, "weight_limit": (1e-6, 1e6, "")},
     "WGParams": {"critic_rate": RATE, "actor_rate": RATE, "node_rate": RATE, "re_sigma": WIDTH,
                  "weight_limit": (1e-6, 1e6, ""), "path_depth": (1, 64, "nodes"),
-                 "recognition_radius": (1e-3, 1e6, "m")},
+                 "recognition_radius": (1e-3, 1e6, "m"), "in_place_m": (0.0, 10.0, "m")},
     "ActionParams": {"stimulus_gain": GAIN, "stimulus_sigma": WIDTH, "noise_tam": GAIN,
                      "noise_wg": GAIN, "step_length": (1e-3, 100.0, "m"),
                      "stop_distance": (0.0, 100.0, "m"), "min_step": (0.0, 100.0, "m")},
@@ -171,6 +171,7 @@ class WGParams:
     weight_limit: float = 10.0    # node actor weights stay in [-limit, limit] [D]: a bound, never reached (max ~1.5)
     recognition_radius: float = 0.75  # m: a place is recognised only within this of where it was (odometry) [D]
     normalised: bool = True       # general critic/actor steps divided by x.x, so they learn at their rate [D]
+    in_place_m: float = 0.1       # m: moved less than this since the last step, the rat turned where it stands: no new place [D]
 
     def __post_init__(self) -> None:
         _sane(self)
