@@ -27,6 +27,7 @@ TRIM_ROUNDS = 4           # fit, drop the points off their line, fit again
 TRIM_SIGMAS = 2.5         # ... off by more than this many noise sigmas
 MIN_TRIM_M = 0.005        # ... or this (clean ranges: a corner's points off a wall)
 NOISY_M = 0.01            # ranges noisier than this are straightened onto their walls
+CLEAN_M = 0.0005          # neighbouring points this close to collinear: a clean scan, left as is
 MIN_INCIDENCE = 0.25      # ... by rays meeting the wall at least this steeply (sin of angle)
 MAX_TURN_DEG = 3.0        # ... when the walls run within this of where the heading says
 MAX_LINE_TILT_DEG = 10.0  # ... onto lines whose own points run this close to their direction
@@ -122,6 +123,21 @@ def fit_lines(snapped: np.ndarray, lines: list[tuple[float, np.ndarray]], dev_de
                    tuple((d, m, k, c) for (d, m), k, c in zip(lines, keep, centres)), n_used)
 
 
+def _clean(points: np.ndarray) -> bool:
+    """Cheap test before any fitting (this runs at every decision): on clean ranges most
+    neighbouring triples of scan points lie exactly on one wall (the middle point within
+    CLEAN_M of the chord); range noise of a centimetre leaves almost none."""
+    p0, p1, p2 = points[:-2], points[1:-1], points[2:]
+    chord = p2 - p0
+    length = np.hypot(chord[:, 0], chord[:, 1])
+    short = (length > 1e-6) & (length < 0.6)
+    if not short.any():
+        return False
+    d = p1[short] - p0[short]
+    off = np.abs(chord[short, 0] * d[:, 1] - chord[short, 1] * d[:, 0]) / length[short]
+    return float(np.median(off)) < CLEAN_M
+
+
 def _is_wall(q: np.ndarray) -> bool:
     """Do these points (a line's, in its frame: along x) lie along it as a wall's would: long
     and thin, running its way? A cluster cut from walls of other directions does not."""
@@ -143,6 +159,8 @@ def straighten_ranges(angles_deg: np.ndarray, ranges: np.ndarray, offset_deg: fl
         return ranges
     a = np.radians(angles_deg[ok] + offset_deg)           # snapped frame
     snapped = np.column_stack([ranges[ok] * np.cos(a), ranges[ok] * np.sin(a)])
+    if _clean(snapped):
+        return ranges
     dirs = tuple(sorted({float(d) % 180.0 for d in wall_dirs_deg}))
     lines = find_lines(snapped, 0.0, dirs)
     fit = fit_lines(snapped, lines, 0.0) if lines else None

@@ -108,3 +108,27 @@ def test_a_turn_where_the_rat_stands_is_no_new_place(in_place_m, same_node):
     assert d2.diagnostics["aff_changed"]
     assert (d2.diagnostics["wg_node"] == d1.diagnostics["wg_node"]) == same_node
     assert agent.WorldGraphL.n_nodes == (1 if same_node else 2)
+
+
+def test_a_dead_end_ends_the_trial_only_once_the_rat_takes_it(monkeypatch):
+    """A look the rat repeats (Decision.look_again) is not the end of a trial, even where the
+    percept shows a dead end: the trial ends on the next, conclusive look."""
+    from tamwg_mj.model.agent import Decision
+    from tamwg_mj.runner.trial import perceives_dead_end
+    from perception.openings import opening_depth
+
+    def run(repeat: bool):
+        agent = TamWgAgent(ModelParams(), LANDMARKS, BOUNDS, 0)
+        real, state = agent.step, {"repeated": False}
+
+        def step(percept, odometry, food=None):
+            if repeat and not state["repeated"] and agent.trial_step > 0 and \
+                    perceives_dead_end(percept, opening_depth(MAZE.corridor_width)):
+                state["repeated"] = True
+                return Decision(0.0, float(odometry[2]), 0.0, {}, look_again=True)
+            return real(percept, odometry) if food is None else real(percept, odometry, food)
+        monkeypatch.setattr(agent, "step", step)
+        return _trials(agent, "none", 1)[0]
+    plain, repeated = run(False), run(True)
+    assert plain.outcome == repeated.outcome == "arm_end"
+    assert repeated.decisions == plain.decisions + 1

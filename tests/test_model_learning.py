@@ -163,3 +163,21 @@ def test_expectation_over_sequence_divided_by_steps():
     wg.update(A, 2, True, (0, 0))
     ex = wg.expectations(A)
     assert ex[2] == pytest.approx((0.2 + 0.5 * 1.0) / 2)
+
+
+@pytest.mark.parametrize("normalised", [True, False])
+def test_world_graph_general_critic_moves_at_its_rate(normalised):
+    """Over place-cell input normalised to sum 1, a plain LMS step moves the prediction by
+    rate * x.x (here 0.01 rate: the inert critic of before); the normalised step moves it by
+    the rate itself (docs/model.md, "The reversal's shape")."""
+    p = WGParams(normalised=normalised)
+    wg = WorldGraphL(p, 400)
+    wg.update(A, 2, True, (0, 0))
+    wg.mark(4, A)
+    delta = wg.reinforce(-0.05, B)                   # a failure: no future term
+    x = A / A.sum()
+    moved = float(wg.critic @ x)
+    expected = p.critic_rate * delta * (1.0 if normalised else float(x @ x))
+    assert moved == pytest.approx(expected, rel=1e-9)
+    assert float(wg.actor[4] @ x) == pytest.approx(expected / p.critic_rate * p.actor_rate,
+                                                   rel=1e-9)

@@ -205,3 +205,27 @@ def test_failing_seed_is_reported_and_exits_nonzero(tmp_path, write_toml, monkey
     assert "seed 1 FAILED" in err and "missing.toml" in err
     agg = json.loads((out / "aggregate.json").read_text())
     assert agg["seeds"] == [0] and agg["failed_seeds"] == [1]
+
+
+def test_reversal_shape_metrics_by_hand():
+    """Criterion quartiles, food chosen before the criterion run, trials 31-40, the switch's
+    width, and probes kept out of the curves."""
+    def seed(s, test, ttc):
+        r = _seed(s, 7, "LLLLLL", test)
+        r.summary["phases"]["test"]["trials_to_criterion"] = ttc
+        return r
+    a = seed(0, "L" * 10 + "RRRRR" + "R" * 25, 11)                # never right before 11
+    b = seed(1, "L" * 8 + "R" + "L" * 5 + "R" * 26, 15)            # a try at 9, then 15 on
+    c = seed(2, "L" * 19 + "R" * 21, 20)
+    probe = {"phase": "test", "phase_trial": 41, "choice": "left", "probe": True,
+             "arm_angle_deg": -90}
+    c.trials.append(probe)                                        # a probe: not a curve trial
+    agg = aggregate([a, b, c], PHASES, "kinematic")
+    crit = agg["testing_criterion"]
+    assert (crit["median"], crit["q1"], crit["q3"], crit["not_reached"]) == (15.0, 13.0, 17.5, 0)
+    assert agg["testing_food_before_criterion"]["values"] == [0.0, 1.0, 0.0]
+    assert agg["testing_31_40_correct"]["values"] == [1.0, 1.0, 1.0]
+    assert len(agg["curves"]["testing"]["trial"]) == 40            # trial 41 was the probe
+    rise = agg["testing_rise"]          # share choosing right: 0 ... 1/3 at 11, 2/3 at 15, 1 at 20
+    assert (rise["last_low_trial"], rise["first_high_trial"], rise["trials"]) == (10, 20, 10)
+    assert agg["probes"]["test"]["angles"] == [[], [], [-90]]

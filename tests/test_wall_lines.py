@@ -147,3 +147,16 @@ def test_straightened_ranges_halve_the_openings_noise_gets_wrong(monkeypatch):
     raw = _exact_rate(False, monkeypatch)
     straight = _exact_rate(True, monkeypatch)
     assert straight >= 0.62 and straight - raw >= 0.12, (raw, straight)
+
+
+def test_the_cheap_clean_check_tells_clean_scans_from_noisy_ones():
+    """straighten_ranges skips fitting on clean scans (it runs at every decision)."""
+    from perception.wall_lines import _clean
+    poses, rng = _poses(T_MAZE, 60, seed=11)
+    for sigma, clean in ((0.0, True), (0.002, False), (0.05, False)):
+        for pose in poses:
+            r, a = _noisy(T_MAZE, pose, rng, sigma, 0.0)
+            ang, filt = clean_scan(r, a)
+            ok = np.isfinite(filt)
+            t = np.radians(ang[ok])
+            assert _clean(np.column_stack([filt[ok] * np.cos(t), filt[ok] * np.sin(t)])) == clean

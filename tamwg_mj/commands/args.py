@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 import ipaddress
 
-MAX_SEED = 2**63 - 1        # what a TOML integer (and so a run config's seed) can hold
+from tamwg_mj.config.run import MAX_SEED
 
 
 def _int(text: str) -> int:

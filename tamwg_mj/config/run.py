@@ -25,6 +25,7 @@ from tamwg_mj.model.params import ModelParams
 
 # How the feature detector layers are stepped (tamwg_mj.accel): compiled, or the model's numpy.
 FdlBackend = Literal["numba", "numpy"]
+MAX_SEED = 2**63 - 1        # what a TOML integer (and so a run config's seed) can hold
 FDL_BACKENDS: tuple[str, ...] = get_args(FdlBackend)
 
 
@@ -189,7 +190,7 @@ class RunConfig:
         require(len(self.phase) >= 1, "phase", "the protocol needs at least one [[phase]]")
         require(len(self.phase) <= MAX_PHASES, "phase",
                 f"{len(self.phase)} phases; a protocol has at most {MAX_PHASES}")
-        require(self.seed < 2**63, "seed", f"must be < 2^63, got {self.seed}")
+        require(self.seed <= MAX_SEED, "seed", f"must be < 2^63, got {self.seed}")
         self._check_model_size()
         names = [p.name for p in self.phase]
         require(len(set(names)) == len(names), "phase", f"phase names repeat: {names}")

@@ -125,7 +125,7 @@ class TamWgAgent:
         heading = snapped_index(float(odometry[2]))
         zeros = np.zeros(N_CELLS)
         diagnostics: dict[str, object] = {
-            "look_again": True, "aPS": zeros, "RE_TAM": zeros, "RE_WG": zeros, "I": zeros,
+            "aPS": zeros, "RE_TAM": zeros, "RE_WG": zeros, "I": zeros,
             "drive": self.Drive.hunger, "reward": 0.0, "reinforcement": 0.0, "delta_tam": 0.0,
             "delta_wg": 0.0, "wg_expectations": np.zeros(8), "wg_node": self.WorldGraphL.current,
             "aff_state": self.AffordancesSL.current, "aff_changed": False,
@@ -143,10 +143,11 @@ class TamWgAgent:
 
     def step(self, percept: Percept, odometry: tuple[float, float, float],
              food: FoodSignal = FoodSignal()) -> Decision:
-        believed, act = self.AffordanceEvidence(self.Rat.peek(percept, odometry))
+        look = self.Rat.peek(percept, odometry)
+        believed, act = self.AffordanceEvidence(look)
         if not act and not food.eaten:
             return self._look_again(odometry, believed)
-        rat = self.Rat.observe(percept, odometry)
+        rat = self.Rat.take(look)
         food_seen = rat.food_bearing is not None
         drive = self.Drive.step(ate=food.eaten, food_seen=food_seen)
         level = drive.previous / self.params.drive.max_hunger
@@ -201,6 +202,6 @@ class TamWgAgent:
             "believed_turns": believed,
             "affordance_evidence": self.AffordanceEvidence.evidence.copy(),
             "wg_similarities": tuple(self.WorldGraphL.last_similarities),
-            "food_seen": food_seen, "look_again": False,
+            "food_seen": food_seen,
         }
         return Decision(float(turn), direction_to_heading(direction), float(disp), diagnostics)

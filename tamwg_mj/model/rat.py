@@ -40,14 +40,15 @@ class Rat:
     def reset_trial(self) -> None:
         self._last_xy = None
 
-    def observe(self, percept: Percept, odometry: tuple[float, float, float]) -> RatState:
-        """Read a look and take it as this step's: the movement since is counted from here."""
-        state = self.peek(percept, odometry)
+    def take(self, state: RatState) -> RatState:
+        """Take a look read by ``peek`` as this step's: the movement is counted from here (a
+        look the rat repeats is read but not taken)."""
         self._last_xy = (state.x, state.y)
         return state
 
     def peek(self, percept: Percept, odometry: tuple[float, float, float]) -> RatState:
-        """Read a look without taking it as a step (a look the rat repeats)."""
+        """Read a look: the rat's state from the percept and odometry (``take`` makes it the
+        step's)."""
         x, y, theta = (float(v) for v in odometry)
         moved = (0.0, 0.0) if self._last_xy is None else (x - self._last_xy[0], y - self._last_xy[1])
         heading_index = snapped_index(theta)

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Callable, Sequence
 
 import tamwg_mj
-from tamwg_mj.commands.args import MAX_SEED
+from tamwg_mj.config.run import MAX_SEED
 from tamwg_mj.errors import UserError
 from tamwg_mj.runner.runfolder import remove_entry
 from tamwg_mj.sweep.worker import THREAD_ENV
