@@ -132,3 +132,33 @@ def test_executor_blocked_when_driven_into_wall(world):
     world.place((0.0, 0.6, 270.0))
     res = MotionExecutor(world, ControllerConfig(stop_distance_m=0.0)).execute(270.0, 1.0)
     assert res.status == "blocked" and "stalled" in res.reason
+
+
+def test_pd_derivative_opposes_the_measured_rate():
+    """turn rate = kp * error - kd * measured rate: the gyro's rate damps, whatever its sign."""
+    pd = HeadingPD(kp=5.0, kd=0.2, max_rate_dps=1000.0)
+    assert pd.turn_rate_dps(30.0, 20.0, 40.0) == pytest.approx(5.0 * 10.0 - 0.2 * 40.0)
+    assert pd.turn_rate_dps(0.0, 0.0, -30.0) == pytest.approx(0.2 * 30.0)
+    assert pd.turn_rate_dps(0.0, 0.0, 30.0) == pytest.approx(-0.2 * 30.0)
+
+
+def _overshoot_deg(turn_kd: float) -> float:
+    """Overshoot of a 90-degree turn in place on a sluggish (0.15 s lag) stand-in."""
+    world = FakeWorld(lag_s=0.15)
+    headings = []
+    step = world.step
+
+    def spy(left, right, n_substeps=None):
+        step(left, right, n_substeps)
+        headings.append(world.th)
+
+    world.step = spy
+    cfg = ControllerConfig(turn_kd=turn_kd, settle_s=1.0)
+    MotionExecutor(world, cfg).turn(0.0)          # from 90 (north) to 0 (east)
+    return max(0.0, -min(headings))
+
+
+def test_pd_derivative_term_reduces_overshoot():
+    """Measured when set: 7.6, 4.7 and 2.4 degrees for kd 0, 0.15 (the default) and 0.3."""
+    over = [_overshoot_deg(kd) for kd in (0.0, ControllerConfig().turn_kd, 0.3)]
+    assert over[0] > 5.0 and over[0] - over[1] > 1.5 and over[1] - over[2] > 1.5, over

@@ -77,3 +77,19 @@ def test_a_lesion_cuts_one_learners_term_and_its_noise(lesion, cut, kept):
     other = "noise_" + kept.split("_")[1]
     assert np.array_equal(getattr(f, other), getattr(intact, other))    # the same noise draws
     assert np.allclose(f.total, intact.total - getattr(intact, cut) - getattr(intact, noise))
+
+
+@pytest.mark.parametrize("a_tam,a_wg", [(0.0, 0.9), (0.9, 0.0), (0.3, 2.0)])
+def test_each_noise_has_its_own_amplitude_and_all_terms_sum_to_i(a_tam, a_wg):
+    """noise_tam ~ U(0, a_tam) and noise_wg ~ U(0, a_wg) per cell, and
+    I = AF + ST + (RE_TAM + noise_tam) + (RE_WG + noise_wg) [paper 3.16]."""
+    tam, wg = np.zeros(8), np.zeros(8)
+    tam[4], wg[0] = 0.7, 0.4
+    m = MotivationalS(ActionParams(noise_tam=a_tam, noise_wg=a_wg), TAMParams(), WGParams(), 2.0,
+                      np.random.default_rng(5))
+    f = m([90, -90, 180], 2, tam, wg, 30.0, 0.8)
+    for noise, a in ((f.noise_tam, a_tam), (f.noise_wg, a_wg)):
+        assert noise.min() >= 0.0 and noise.max() <= a
+        assert noise.max() >= 0.8 * a                  # 80 draws reach near the top
+    assert f.st.any() and f.re_tam.any() and f.re_wg.any()
+    assert np.allclose(f.total, f.af + f.st + f.re_tam + f.noise_tam + f.re_wg + f.noise_wg)

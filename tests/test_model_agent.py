@@ -55,7 +55,17 @@ def test_save_load_round_trip_continues_identically(tmp_path):
     a.save(tmp_path / "m")
     b = TamWgAgent(ModelParams(), LANDMARKS, BOUNDS, 77)
     b.load(tmp_path / "m")
-    assert _trials(a, "left", 3) == _trials(b, "left", 3)
+    # The noise generator's state travels too: the next draws are the saved rat's, not seed 77's.
+    assert b.rng.bit_generator.state == a.rng.bit_generator.state
+    trace_a, trace_b = [], []
+    world_a, world_b = KinematicWorld(MAZE, 0.2), KinematicWorld(MAZE, 0.2)
+    for agent, world, trace in ((a, world_a, trace_a), (b, world_b, trace_b)):
+        phase = PhaseConfig("p", 3, "left")
+        for k in range(3):
+            run_trial(world, agent, MAZE, phase, TrialConfig(), phase_trial=k + 1, trial=k + 1,
+                      start="base", on_step=lambda s, d, _a, t=trace: t.append(d.diagnostics["I"]))
+    assert len(trace_a) == len(trace_b) and all(np.array_equal(x, y)
+                                                for x, y in zip(trace_a, trace_b))
     meta = json.loads((tmp_path / "m" / "model.json").read_text())
     assert meta["format_version"] == 2
     with np.load(tmp_path / "m" / "model.npz", allow_pickle=False) as data:

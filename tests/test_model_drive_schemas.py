@@ -9,16 +9,29 @@ from perception.compass import absolute_direction
 from tamwg_mj.model.schemas import AffordancesPS, DynamicRL, LandmarksPS, WallsPS, turn_to_cell
 
 
+@pytest.mark.parametrize("mhv,phv", [(1.0, 0.2), (1.0, 0.9), (20.0, 6.0), (20.0, 19.0)])
 @pytest.mark.parametrize("ate,seen", [(False, False), (True, False), (False, True), (True, True)])
-def test_drive_formula(ate, seen):
-    p = DriveParams(max_hunger=1.0, initial=0.5, alpha=0.003, reduction=0.2, incentive=0.15)
-    drive = Drive(p)
-    out = drive.step(ate=ate, food_seen=seen)
-    phv, d = 0.5, 0.5
+def test_drive_formula(ate, seen, mhv, phv):
+    """hv = ((phv + alpha*d) - r*phv) + i*d with d = mhv - phv, rv = (phv/mhv)*r [paper 3.2],
+    at starting levels where d differs from phv and maxima other than 1."""
+    p = DriveParams(max_hunger=mhv, initial=phv, alpha=0.003, reduction=0.2, incentive=0.15)
+    out = Drive(p).step(ate=ate, food_seen=seen)
+    d = mhv - phv
     r = 0.2 if ate else 0.0
     i = 0.15 if (seen and not ate) else 0.0
-    assert out.hunger == pytest.approx(((phv + 0.003 * d) - r * phv) + i * d)
-    assert out.reward == pytest.approx((phv / 1.0) * r)
+    assert out.hunger == pytest.approx(min(((phv + 0.003 * d) - r * phv) + i * d, mhv))
+    assert out.reward == pytest.approx((phv / mhv) * r)
+    assert out.previous == phv
+
+
+def test_hunger_grows_towards_its_maximum_and_eating_reduces_it():
+    drive = Drive(DriveParams(max_hunger=20.0, initial=5.0, alpha=0.1))
+    levels = [drive.step(ate=False, food_seen=False).hunger for _ in range(30)]
+    assert all(b > a for a, b in zip(levels, levels[1:])) and levels[-1] < 20.0
+    # The gap to the maximum shrinks by (1 - alpha) per step.
+    assert 20.0 - levels[-1] == pytest.approx((20.0 - 5.0) * 0.9 ** 30)
+    before = drive.hunger
+    assert drive.step(ate=True, food_seen=True).hunger < before
 
 
 def test_drive_stays_in_range():

@@ -1,6 +1,7 @@
 """Feature detector layers [paper 3.4; reference 3]."""
 
 import numpy as np
+import pytest
 
 from tamwg_mj.model.fdl import FeatureDetectorLayer, similarity
 from tamwg_mj.model.params import FDLParams
@@ -66,8 +67,11 @@ def test_similar_pattern_activates_mostly_the_same_units():
     assert similarity(layer(x2, learn=False), y) > 0.7
 
 
-def test_learning_makes_a_pattern_more_stable():
-    layer = _layer(learning_rate=0.05)
+@pytest.mark.parametrize("rate,gain", [(0.0, 0.0), (0.05, 0.08)])
+def test_learning_makes_a_pattern_more_stable(rate, gain):
+    """30 presentations of x make a noisy x activate more of x's units (measured: 0.83 ->
+    0.96 at rate 0.05); with learning off nothing changes."""
+    layer = _layer(learning_rate=rate)
     rng = np.random.default_rng(5)
     x = _pattern(rng)
     noisy = x + 0.3 * _pattern(rng)
@@ -75,7 +79,19 @@ def test_learning_makes_a_pattern_more_stable():
     for _ in range(30):
         layer(x)
     after = similarity(layer(noisy, learn=False), layer(x, learn=False))
-    assert after >= before
+    assert after >= before + gain if rate else after == before
+
+
+def test_one_hebbian_step_at_the_default_rate():
+    """w_ij *= 1 + rate * x_i * y_j on the winners, rate 0.001 [reference 3], then each unit's
+    weights are read normalised to sum 1."""
+    layer = FeatureDetectorLayer("t", 80, FDLParams(), np.random.default_rng(0))
+    x = _pattern(np.random.default_rng(1))
+    w0 = layer.w.astype(float).copy()
+    y = layer(x)
+    want = w0 * (1.0 + 0.001 * x[:, None] * y[None, :])
+    assert np.allclose(layer.w, want, rtol=1e-6, atol=0)
+    assert np.allclose(layer.normalized_weights().sum(axis=0), 1.0)
 
 
 def test_no_input_no_output_and_no_learning():

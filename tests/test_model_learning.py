@@ -181,3 +181,45 @@ def test_world_graph_general_critic_moves_at_its_rate(normalised):
     assert moved == pytest.approx(expected, rel=1e-9)
     assert float(wg.actor[4] @ x) == pytest.approx(expected / p.critic_rate * p.actor_rate,
                                                    rel=1e-9)
+
+
+@pytest.mark.parametrize("shared,merged", [(82, False), (88, True)])
+def test_world_graph_merges_only_above_the_merge_similarity(shared, merged):
+    """Two nodes both active (>= 0.8) are one place only when both are >= 0.85 [docs/model.md,
+    WorldGraphL]: a second node whose view shares 82 of 100 cells stays apart, 88 merges."""
+    wg = WorldGraphL(WGParams(), 400)
+    wg.update(A, 2, True, (0, 0))
+    wg.mark(0, A)
+    wg.update(C, 0, True, (0.3, 0.4))                # node 1, close by
+    wg.nodes[1].patterns[2] = _pat([*range(shared), *range(100, 200 - shared)])
+    wg.reset_trial()
+    node = wg.update(A, 2, True, (0, 0))
+    assert node == 0 and (wg.merges == 1) == merged and (1 not in wg.nodes) == merged
+
+
+def test_tam_traces_decay_by_lambda_at_every_update():
+    """e *= lambda after each TD update, so an earlier move gets lambda^k of the credit."""
+    p = TAMParams(critic_rate=0.0, actor_rate=0.5, trace_decay=0.8, weight_limit=100.0)
+    sl = AffordancesSL(p, 400)
+    sl.recognise(A)
+    sl.mark(3)
+    for k, state in enumerate((B, C, A), start=1):
+        sl.recognise(state)
+        before = sl.actors[0, 3]
+        delta = sl.reinforce(1.0)
+        # the update used the trace as it stood: lambda^(k-1)
+        assert sl.actors[0, 3] - before == pytest.approx(0.5 * delta * 0.8 ** (k - 1))
+        assert sl.traces[0, 3] == pytest.approx(0.8 ** k)
+
+
+@pytest.mark.parametrize("level", [0.1, 0.5, 1.0])
+def test_food_reinforcement_is_scaled_by_hunger(level):
+    """R = R+ * phv/mhv (+ rv when eating) when food is seen or eaten, else -R- [paper 3.5]."""
+    from tamwg_mj.model.agent import TamWgAgent
+    from tamwg_mj.model.params import ModelParams
+
+    agent = TamWgAgent(ModelParams(tam=TAMParams(food_seen_reward=2.0, no_food_penalty=0.07)),
+                       ("red",), (-1.0, -1.0, 1.0, 1.0), 0)
+    assert agent.reinforcement(True, False, 0.0, level) == pytest.approx(2.0 * level)
+    assert agent.reinforcement(True, True, 0.3, level) == pytest.approx(2.0 * level + 0.3)
+    assert agent.reinforcement(False, False, 0.0, level) == pytest.approx(-0.07)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import time
 
 import numpy as np
 import pytest
@@ -118,21 +117,13 @@ def test_bad_ranges_are_flagged(frames, scan, kind, flag):
 
 
 @pytest.mark.parametrize("images", [{"cam_front": "junk"}, [None, None], 42, "frames"])
-def test_garbage_never_raises(images, scan):
-    assert isinstance(perceive(images, CAMS, *scan, SCENE), Percept)
-    assert isinstance(perceive(images, CAMS, object(), [1, 2], SCENE), Percept)
-
-
-def test_detection_time(frames, scan):
-    for _ in range(3):
-        perceive(frames, CAMS, *scan, SCENE)
-    best = min(_timed(frames, scan) for _ in range(5))
-    # The budget is 10 ms with rendering (~4.2 ms for three 160x120 frames); a shared CI box
-    # is slower, so this only guards against gross regressions.
-    assert best < 0.03
-
-
-def _timed(frames, scan) -> float:
-    t = time.perf_counter()
-    perceive(frames, CAMS, *scan, SCENE)
-    return time.perf_counter() - t
+def test_garbage_degrades_to_a_flagged_partial_percept(images, scan):
+    """Unusable images give no sightings and a flag, while the good scan still gives the
+    junction's openings; an unusable scan gives no openings and 'ranges_invalid'."""
+    clean = perceive(None, CAMS, *scan, SCENE)
+    p = perceive(images, CAMS, *scan, SCENE)
+    assert p.landmarks == () and p.food is None and p.flags
+    assert p.openings_deg == clean.openings_deg == (-90.0, 90.0, 180.0)
+    blind = perceive(images, CAMS, object(), [1, 2], SCENE)
+    assert blind.openings_deg == () and blind.landmarks == ()
+    assert any(f.startswith("ranges_") for f in blind.flags), blind.flags

@@ -2,7 +2,7 @@
 
 from pathlib import Path
 
-from tamwg_mj.config.dump import iter_keys, to_toml
+from tamwg_mj.config.dump import iter_keys, markdown_table, to_toml
 from tamwg_mj.config.run import load_run_config
 from tamwg_mj.commands.config import HEADER
 
@@ -13,6 +13,14 @@ def test_readme_lists_every_config_key():
     readme = (ROOT / "README.md").read_text()
     missing = [key for key, _, _ in iter_keys(load_run_config()) if f"`{key}`" not in readme]
     assert not missing, f"README.md lacks keys (run `tamwg config --markdown`): {missing}"
+
+
+def test_readme_key_table_gives_the_code_defaults():
+    """The README's table is what `tamwg config --markdown` prints: a default changed in the
+    code (a rate, a threshold) shows here as a stale row."""
+    readme = (ROOT / "README.md").read_text()
+    stale = [row for row in markdown_table(load_run_config()).splitlines() if row not in readme]
+    assert not stale, f"README.md's key table is stale (run `tamwg config --markdown`): {stale}"
 
 
 def test_default_toml_is_the_defaults():

@@ -110,6 +110,17 @@ class World:
         self.place(start_pose or self.maze.start_pose)
         return self.observe()
 
+    def calibrate(self, *, gyro_bias_dps: float | None = None,
+                  wheel_radius_errors: tuple[float, float] | None = None) -> None:
+        """Set this episode's sensor errors instead of the ones drawn at reset: the gyro's
+        constant bias (deg/s) and each wheel's calibration error (fraction, left and right)
+        that odometry reads its radius with. For tests and fault studies."""
+        if gyro_bias_dps is not None:
+            self._gyro_bias = math.radians(float(gyro_bias_dps))
+        if wheel_radius_errors is not None:
+            self._odo_radius = self.robot.wheel_radius * (1 + np.asarray(wheel_radius_errors,
+                                                                           dtype=float))
+
     def place(self, pose: Pose) -> None:
         """Teleport the robot to ``pose`` at rest; odometry restarts there (benches, tests)."""
         x, y, theta = (float(v) for v in pose)

@@ -52,7 +52,7 @@ BUGS: tuple[Bug, ...] = (
         "tamwg_mj/model/agent.py",
         "return tam.food_seen_reward * level + reward",
         "return tam.food_seen_reward + reward",
-        ("tests/test_model_drive_schemas.py", "tests/test_model_learning.py")),
+        ("tests/test_model_drive_schemas.py", "tests/test_ablations.py")),
     Bug("tam_traces_never_decay", "TAM eligibility traces that never decay",
         "tamwg_mj/model/affordances_sl.py",
         "self.traces *= p.trace_decay", "self.traces *= 1.0",
@@ -60,16 +60,20 @@ BUGS: tuple[Bug, ...] = (
     Bug("hebbian_rate_x3", "the feature detector layers' Hebbian rate x3",
         "tamwg_mj/model/params.py",
         "learning_rate: float = 0.001", "learning_rate: float = 0.003",
-        ("tests/test_model_fdl.py", "tests/test_run_config.py")),
+        ("tests/test_model_fdl.py", "tests/test_readme.py")),
     Bug("merge_threshold", "the world graph's merge threshold 0.85 -> 0.8",
         "tamwg_mj/model/params.py",
         "merge_similarity: float = 0.85", "merge_similarity: float = 0.8",
-        ("tests/test_model_learning.py", "tests/test_run_config.py")),
+        ("tests/test_model_learning.py", "tests/test_readme.py")),
     Bug("noise_wg_from_noise_tam", "noise_wg drawn with noise_tam's amplitude",
         "tamwg_mj/model/motivation.py",
         "noise_wg = self.rng.uniform(0.0, self.a.noise_wg, N_CELLS)",
         "noise_wg = self.rng.uniform(0.0, self.a.noise_tam, N_CELLS)",
         ("tests/test_model_action.py",)),
+    Bug("rng_state_not_restored", "a loaded model keeps its own noise generator's state",
+        "tamwg_mj/model/state_io.py",
+        'agent.rng.bit_generator.state = meta["rng"]', 'pass',
+        ("tests/test_model_agent.py",)),
     Bug("true_pose_to_model", "the physics world hands the model the true pose, not odometry",
         "tamwg_mj/worlds/physics.py",
         "return Sensed(percept, odom, obs.true_pose,",
@@ -148,9 +152,9 @@ def run_bug(bug: Bug) -> tuple[bool, str, float]:
                               text=True)
         failed = [ln[len("FAILED "):] for ln in proc.stdout.splitlines()
                   if ln.startswith("FAILED ")]
-        return proc.returncode == 1 and bool(failed), "\n    ".join(failed) or \
-            proc.stdout.strip().splitlines()[-1:] and proc.stdout.strip().splitlines()[-1], \
-            time.perf_counter() - t0
+        tail = (proc.stdout.strip().splitlines() or ["(no output)"])[-1]
+        return (proc.returncode == 1 and bool(failed), "\n    ".join(failed) or tail,
+                time.perf_counter() - t0)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -174,7 +178,10 @@ def main(argv: list[str] | None = None) -> int:
         caught, detail, secs = run_bug(bug)
         survived += not caught
         print(f"{'caught  ' if caught else 'SURVIVED'} {bug.name} ({secs:.0f} s): {bug.what}")
-        print(f"    {detail}", flush=True)
+        lines = detail.splitlines()
+        more = f"\n    ... and {len(lines) - 3} more" if len(lines) > 3 else ""
+        print("    " + "\n".join(ln.strip() and "    " + ln.strip() for ln in lines[:3]).strip()
+              + more, flush=True)
     return 1 if survived else 0
 
 
