@@ -8,13 +8,12 @@ place live and checks it matches the stored frames (asset or renderer drift).
 
 from __future__ import annotations
 
-import json
 import os
 
-import cv2
 import numpy as np
 import pytest
 
+from fixtures.perception.frame_store import check_identities, load_frames as _load, read_truth
 from perception.pipeline import perceive
 from perception.compass import axis_offset, snapped_heading, wrap_deg
 from tamwg_mj.config.maze import MazeConfig
@@ -23,8 +22,7 @@ from tamwg_mj.sim.cameras import camera_infos
 from tamwg_mj.worlds.physics import scene_spec
 
 REAL = os.path.join(os.path.dirname(__file__), "fixtures", "perception", "real")
-with open(os.path.join(REAL, "truth.json"), encoding="utf-8") as _f:
-    TRUTH: dict[str, dict] = json.load(_f)
+TRUTH: dict[str, dict] = read_truth(REAL)
 MAZE = MazeConfig()
 CAMS = camera_infos(RobotConfig())
 SCENE = scene_spec(MAZE, RobotConfig())
@@ -35,12 +33,7 @@ IDENTITY_TOL_DEG = 10.0
 
 
 def load_frames(place: str) -> dict[str, np.ndarray]:
-    out = {}
-    for cam in CAMS:
-        bgr = cv2.imread(os.path.join(REAL, f"{place}_{cam.name}.png"), cv2.IMREAD_COLOR)
-        assert bgr is not None, f"missing fixture frame {place}/{cam.name}"
-        out[cam.name] = cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
-    return out
+    return _load(REAL, place, CAMS)
 
 
 def percept_at(place: str):
@@ -69,12 +62,7 @@ def test_visible_posts_found_at_their_bearing_and_distance(place):
 
 @pytest.mark.parametrize("place", sorted(TRUTH))
 def test_no_false_identities(place):
-    posts = TRUTH[place]["posts"]
-    for seen in percept_at(place).landmarks:
-        assert seen.name in posts, f"{place}: {seen.name} is not a post of the maze"
-        t = posts[seen.name]
-        assert t["unobstructed"], f"{place}: {seen.name} reported but no ray reaches it"
-        assert abs(wrap_deg(seen.bearing_deg - t["bearing_deg"])) <= IDENTITY_TOL_DEG
+    check_identities(place, TRUTH[place]["posts"], percept_at(place).landmarks, IDENTITY_TOL_DEG)
 
 
 @pytest.mark.parametrize("place", sorted(TRUTH))
