@@ -26,8 +26,11 @@ TRUTH: dict[str, dict] = read_truth(REAL)
 MAZE = MazeConfig()
 CAMS = camera_infos(RobotConfig())
 SCENE = scene_spec(MAZE, RobotConfig())
-BEARING_TOL_DEG = 1.5
-DISTANCE_TOL_REL = 0.10
+# Posts: measured max 0.33 deg and 1.6% here; 0.5 deg (as in test_perception_accuracy) makes
+# a 1-degree bias fail. The food, seen at two places only, keeps the looser bounds.
+BEARING_TOL_DEG = 0.5
+DISTANCE_TOL_REL = 0.035
+FOOD_BEARING_TOL_DEG = 1.5
 FOOD_DISTANCE_TOL_REL = 0.15
 IDENTITY_TOL_DEG = 10.0
 
@@ -71,7 +74,7 @@ def test_food(place):
     food = percept_at(place).food
     if t["visible"]:
         assert food is not None, f"{place}: visible food missed"
-        assert abs(wrap_deg(food.bearing_deg - t["bearing_deg"])) <= BEARING_TOL_DEG
+        assert abs(wrap_deg(food.bearing_deg - t["bearing_deg"])) <= FOOD_BEARING_TOL_DEG
         assert _rel(food.distance_m, t["distance_m"]) <= FOOD_DISTANCE_TOL_REL
     elif not t["unobstructed"]:
         assert food is None, f"{place}: food reported behind walls"
