@@ -95,6 +95,8 @@ def test_kinematic_t_maze_reproduces_the_paper(tmp_path, seed):
     assert ph["training"]["choices"][-5:].count("left") >= 4
     assert ph["testing"]["choices"][:3].count("left") >= 2
     assert ph["testing"]["choices"][20:30].count("right") >= 8
+    # The paper's gradual reversal, about 20 trials (tests/test_ablations.py pins 4 seeds).
+    assert 15 <= ph["testing"]["trials_to_criterion"] <= 25
     lines = (tmp_path / "trials.jsonl").read_text().splitlines()
     assert len(lines) == summary["totals"]["trials"]
 
