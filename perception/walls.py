@@ -11,7 +11,8 @@ the heading offset is known, scan points fall on lines along those directions, a
   fill both legs. A corner candidate outside the sector would have been hit by a ray, and one
   far from either point is an occlusion edge (near wall, far wall behind), not a corner;
 - at an occlusion edge the near wall is extended up to the far ray, which passed its end
-  (unknown is not free: the wall may reach that far).
+  (unknown is not free: the wall may reach that far), when three points confirm that wall:
+  two points on different walls may line up along a third direction by chance.
 """
 
 from __future__ import annotations
@@ -159,6 +160,11 @@ def densify_views(angles_deg: np.ndarray, ranges: np.ndarray, offset_deg: float,
         if abs(r[i] - r[j]) < DEPTH_JUMP_M:
             continue
         near, kind, ray = (i, before, a[j]) if r[i] < r[j] else (j, after, a[i])
+        # Only a wall seen at three points is run on: two points always line up with some
+        # wall direction within LINE_TOL_M by chance (likelier the more directions there
+        # are), and that chance line, run on, would cross the unseen sector.
+        if kind is None or kind != (kinds[i - 2] if near == i else kinds[(j + 1) % n]):
+            continue
         turn = math.remainder(ray - a[near], 2 * math.pi)
         end = _extend(pts[near], kind, a[near] + EXTEND_FRACTION * turn, reach)
         if end is not None:

@@ -42,12 +42,11 @@ DISTANCE_TOL_REL_NO_RIM = 0.08  # the rim above the image: the width cue alone
 IDENTITY_TOL_DEG = 10.0        # a sighting further off than this is a false one
 CLEARANCE_TOL_M = 0.002        # measured within 0.1 mm; truth rounded to 0.1 mm
 OPENING_PLACES = sorted(n for n, t in TRUTH.items() if t["case"] == "openings")
-# Openings exact, but a phantom wall in the densified scan shortens one clearance (real
-# detector bugs, left for perception/walls.py; strict: a fix makes these pass and fail here).
-CLEARANCE_BUGS = {
-    "r_centre_misaligned": "diagonal arms 1.33 m, not 2.22 m, at the exact axis offset",
-    "r_arm_se_across": "the way to the far arm 2.51 m, not 3.69 m: a chord across the arm",
-}
+# Known clearance bugs (place -> what is wrong), strict xfails: a fix makes them fail here.
+# None now: r_centre_misaligned and r_arm_se_across read short from a wall through two points
+# on different walls run on at an occlusion edge (perception/walls.py now runs on only walls
+# seen at three points).
+CLEARANCE_BUGS: dict[str, str] = {}
 
 
 def percept_of(frames: dict[str, np.ndarray], truth: dict) -> Percept:
