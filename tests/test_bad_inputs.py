@@ -251,10 +251,20 @@ def _cli(*args: str, **kw) -> subprocess.Popen:
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, **kw)
 
 
+def _startup_s() -> float:
+    """How long the interpreter takes to start and import the package here and now: an
+    interrupt before that lands in Python's own start-up (site, the editable finder), not in
+    tamwg's code, and a loaded machine stretches it past the delays below."""
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-c", "import tamwg_mj"], check=True)
+    return time.perf_counter() - t0
+
+
 @pytest.mark.parametrize("delay", [0.15, 0.4, 0.8, 1.5])
 def test_sigint_at_any_moment_prints_one_line(tmp_path, delay):
+    startup = _startup_s()
     proc = _cli("run", "--quiet", "--world", "kinematic", "--out", str(tmp_path / "o"))
-    time.sleep(delay)
+    time.sleep(startup + delay)
     proc.send_signal(signal.SIGINT)
     err = proc.communicate(timeout=60)[1]
     assert "Traceback" not in err, err
