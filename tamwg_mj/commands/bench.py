@@ -50,8 +50,10 @@ class TimedWorld:
         self._sensed_at: float | None = None
 
     def start_trial(self, *, food_xy: tuple[float, float] | None,
-                    start_pose: tuple[float, float, float], trial: int) -> None:
-        self.inner.start_trial(food_xy=food_xy, start_pose=start_pose, trial=trial)
+                    start_pose: tuple[float, float, float], trial: int,
+                    blocks: tuple[str, ...] = ()) -> None:
+        self.inner.start_trial(food_xy=food_xy, start_pose=start_pose, trial=trial,
+                               blocks=blocks)
 
     def sense(self) -> Sensed:
         s = self.inner.sense()

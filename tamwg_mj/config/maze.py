@@ -14,8 +14,10 @@ from typing import ClassVar, Literal
 
 from perception.colour import FOOD_COLOUR, POST_COLOURS
 from tamwg_mj.errors import ConfigError, check_label, check_ranges, require
+from tamwg_mj.config.blocks import BlockConfig, RouteConfig, check_routes, resolve_blocks
 from tamwg_mj.config.maze_presets import PRESETS, ROBOT_RADIUS, build_maze
 from tamwg_mj.maze import Maze
+from tamwg_mj.maze.blocks import Block
 from tamwg_mj.maze.checks import check_places, check_reachable
 
 # ROBOT_RADIUS: the nominal robot footprint (m); a run config checks the maze against its own.
@@ -95,6 +97,9 @@ class MazeConfig:
     food_radius: float = 0.06      # green food cylinder (m)
     food_height: float = 0.12      # (m)
     posts: tuple[PostConfig, ...] = field(default_factory=_default_posts)
+    # Walls a phase can set across a corridor, and routes to score trials by (detours).
+    blocks: tuple[BlockConfig, ...] = ()  # [[maze.blocks]]: name, at (a digit of the layout, or [x, y])
+    routes: tuple[RouteConfig, ...] = ()  # [[maze.routes]]: name, via = [choice place, next place]
 
     def __post_init__(self) -> None:
         _finite(self, "corridor_width", "base_length", "arm_length", "platform_radius",
@@ -108,6 +113,8 @@ class MazeConfig:
         self._check_start(maze)
         self._check_food(maze)
         self._check_posts(maze)
+        self.layout_blocks          # builds (and caches) the blocks: their errors here
+        check_routes(self, maze)
 
     def _check_preset_keys(self) -> None:
         defaults = MazeConfig.__dataclass_fields__
@@ -127,6 +134,11 @@ class MazeConfig:
     def layout_maze(self) -> Maze:
         """The Maze this table describes (built once per distinct table)."""
         return _build(self)
+
+    @property
+    def layout_blocks(self) -> dict[str, Block]:
+        """Each block's slab across its corridor, by name."""
+        return _blocks(self)
 
     @property
     def start_place(self) -> str | None:
@@ -210,3 +222,8 @@ class MazeConfig:
 @lru_cache(maxsize=64)
 def _build(cfg: MazeConfig) -> Maze:
     return build_maze(cfg)
+
+
+@lru_cache(maxsize=64)
+def _blocks(cfg: MazeConfig) -> dict[str, Block]:
+    return {b.name: b for b in resolve_blocks(cfg, cfg.layout_maze)}

@@ -49,6 +49,7 @@ class PhaseConfig:
     probe_maze: str = ""           # the maze of the probes: a [mazes.NAME] table; "" = the phase's
     probe_start: str = ""          # start place of a probe; "" = the probe maze's start
     probe_food: str = "none"       # the arm end holding food on a probe: "none" or a place
+    blocks: tuple[str, ...] = ()   # blocks (names of [[maze.blocks]]) set across their corridors on every trial of the phase
 
     def __post_init__(self) -> None:
         check_label(self.name, "name")
@@ -225,6 +226,11 @@ class RunConfig:
         for i, phase in enumerate(self.phase):
             name = phase_maze(phase)
             m = maze_named(self, name)
+            _blocks_of(name, m, phase.blocks, f"phase[{i}].blocks")
+            if phase.has_probes and probe_maze(phase) != name:
+                # A block stands in the maze of every trial of its phase, probes included.
+                _blocks_of(probe_maze(phase), maze_named(self, probe_maze(phase)),
+                           phase.blocks, f"phase[{i}].blocks")
             _places(name, m, phase.starts, f"phase[{i}].start")
             if phase.food_place is not None:
                 _places(name, m, [phase.food_place], f"phase[{i}].food")
@@ -248,6 +254,18 @@ class RunConfig:
         if isinstance(m.start, tuple):
             require(maze.inside(m.start[0], m.start[1], margin=r), f"{table}.start",
                     f"({m.start[0]}, {m.start[1]}) leaves no room for the robot inside the maze")
+
+
+def _blocks_of(name: str, maze: MazeConfig, blocks: Iterable[str], key: str) -> None:
+    """Each block a phase names is a block of the maze its trials run in, named once."""
+    blocks = list(blocks)
+    known = maze.layout_blocks
+    table = "maze" if name == MAIN else f"mazes.{name}"
+    for b in blocks:
+        require(b in known, key, f"unknown block {b!r} in {table}; its blocks: "
+                f"{', '.join(known) or 'none'} (add a [[{table}.blocks]] table named {b!r})")
+    require(len(set(blocks)) == len(blocks), key, f"{blocks} names a block twice: name "
+            "each once")
 
 
 def _places(name: str, maze: MazeConfig, places: Iterable[str], key: str) -> None:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
+from functools import lru_cache
 
 import numpy as np
 
@@ -25,12 +26,7 @@ def check_reachable(maze: Maze, start_xy: tuple[float, float]) -> None:
     """Every region must be reachable from the start through the free space."""
     regions = maze.regions
     n = len(regions)
-    touching = [[False] * n for _ in range(n)]
-    for i in range(n):
-        for j in range(i + 1, n):
-            touching[i][j] = touching[j][i] = _share_opening(regions[i].polygon,
-                                                             regions[j].polygon,
-                                                             maze.corridor_width)
+    touching = _touching(maze)
     first = next((i for i, r in enumerate(regions) if inside_closed(r.polygon, *start_xy)), None)
     if first is None:
         raise ConfigError("start", f"({start_xy[0]:.3f}, {start_xy[1]:.3f}) is not in the maze")
@@ -47,9 +43,30 @@ def check_reachable(maze: Maze, start_xy: tuple[float, float]) -> None:
                               "to the rest of the maze or remove it")
 
 
+@lru_cache(maxsize=32)
+def _touching(maze: Maze) -> list[list[bool]]:
+    """Which regions share an opening, pair by pair (once per maze: a config checks every
+    phase's start against it, and a text layout has a region per cell)."""
+    regions = maze.regions
+    n = len(regions)
+    touching = [[False] * n for _ in range(n)]
+    for i in range(n):
+        for j in range(i + 1, n):
+            touching[i][j] = touching[j][i] = _share_opening(regions[i].polygon,
+                                                             regions[j].polygon,
+                                                             maze.corridor_width)
+    return touching
+
+
 def _share_opening(p, q, width: float) -> bool:
     """Do two convex polygons overlap or share an edge piece a robot could pass through
     (at least half a corridor width)?"""
+    eps = 1e-6       # polygons whose boxes do not meet share nothing
+    if min(a[0] for a in p) > max(b[0] for b in q) + eps or \
+            min(b[0] for b in q) > max(a[0] for a in p) + eps or \
+            min(a[1] for a in p) > max(b[1] for b in q) + eps or \
+            min(b[1] for b in q) > max(a[1] for a in p) + eps:
+        return False
     pts = []
     for poly, other in ((p, q), (q, p)):
         n = len(poly)

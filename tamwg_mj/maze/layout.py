@@ -74,6 +74,8 @@ class Maze:
     walls: np.ndarray = field(init=False, compare=False, repr=False)
     # Precomputed wall segments may be handed in (text layouts build them from grid sides).
     given_walls: np.ndarray | None = field(default=None, compare=False, repr=False)
+    # Named points where a block may stand (text layouts: the digits), (mark, x, y).
+    marks: tuple[tuple[str, float, float], ...] = ()
 
     def __post_init__(self) -> None:
         walls = self.given_walls if self.given_walls is not None else \

@@ -3,7 +3,7 @@
     #########
     #L.....R#        '#' or '*': wall      '.' or ' ': floor
     ####.####        a letter: a floor cell holding a named place
-    ####.####
+    ####1####        a digit: a corridor cell where a block may stand ([[maze.blocks]])
     ####S####
 
 Row 0 is the north edge; the cell in row r, column c has its centre at
@@ -27,6 +27,7 @@ from tamwg_mj.maze.polygons import box, chain_loops, merge_collinear, rp
 
 WALL_CHARS = "#*"
 FLOOR_CHARS = ". "
+DIGITS = "0123456789"     # block marks: floor cells named for [[maze.blocks]] at = "1"
 Cell = tuple[int, int]
 # (dr, dc) of the four neighbours and the heading (deg) of a move to each.
 STEPS = ((-1, 0, 90.0), (0, 1, 0.0), (1, 0, 270.0), (0, -1, 180.0))
@@ -46,9 +47,10 @@ def parse_grid(layout: str) -> list[str]:
     rows = [line.ljust(width, "#") for line in lines]
     for r, row in enumerate(rows):
         for c, ch in enumerate(row):
-            if not (ch in WALL_CHARS or ch in FLOOR_CHARS or ch.isalpha()):
+            if not (ch in WALL_CHARS or ch in FLOOR_CHARS or ch.isalpha() or ch in DIGITS):
                 raise ConfigError("layout", f"row {r + 1}, column {c + 1}: unknown character "
-                                  f"{ch!r}; use '#' for walls, '.' for floor, letters for places")
+                                  f"{ch!r}; use '#' for walls, '.' for floor, letters for "
+                                  "places, digits for block marks")
     return rows
 
 
@@ -62,11 +64,12 @@ def text_maze(layout: str, cell: float, names: Mapping[str, str] | None = None,
     if not floor:
         raise ConfigError("layout", "has no floor cells")
     labels = {(r, c): rows[r][c] for r, c in floor if rows[r][c].isalpha()}
+    digits = {(r, c): rows[r][c] for r, c in floor if rows[r][c] in DIGITS}
     seen_letters: dict[str, Cell] = {}
-    for cell_rc, ch in sorted(labels.items()):
+    for cell_rc, ch in sorted(labels.items()) + sorted(digits.items()):
         if ch in seen_letters:
-            raise ConfigError("layout", f"letter {ch!r} names two cells (row {seen_letters[ch][0] + 1} "
-                              f"and row {cell_rc[0] + 1}); each letter names one place")
+            raise ConfigError("layout", f"{ch!r} marks two cells (row {seen_letters[ch][0] + 1} "
+                              f"and row {cell_rc[0] + 1}); each letter or digit marks one cell")
         seen_letters[ch] = cell_rc
     for r, c in floor:
         if {(r, c), (r + 1, c), (r, c + 1), (r + 1, c + 1)} <= floor:
@@ -113,6 +116,12 @@ def text_maze(layout: str, cell: float, names: Mapping[str, str] | None = None,
             raise ConfigError("layout", f"place {p.name!r} (row {rc[0] + 1}, column {rc[1] + 1}) "
                               "is on a straight corridor; put letters on dead ends, junctions "
                               "or bends")
+    for rc, ch in sorted(digits.items()):
+        if kind(rc) is not None:
+            raise ConfigError("layout", f"block mark {ch!r} (row {rc[0] + 1}, column "
+                              f"{rc[1] + 1}) is on a {kind(rc)}; put block marks on straight "
+                              "corridor cells")
+    marks = tuple((ch, *rp(*centre(rc))) for rc, ch in sorted(digits.items(), key=lambda i: i[1]))
     arm_of = _arms(floor, place_of, nbrs)
     places = []
     for rc in sorted(place_of):
@@ -135,7 +144,7 @@ def text_maze(layout: str, cell: float, names: Mapping[str, str] | None = None,
     start_name = names.get(start, start)
     walls = _grid_walls(floor, centre, cell)
     return Maze("text", cell, tuple(regions), tuple(places), tuple(links), start=start_name,
-                given_walls=walls)
+                given_walls=walls, marks=marks)
 
 
 def _arms(floor, place_of, nbrs) -> dict[Cell, str]:

@@ -17,6 +17,7 @@ from tamwg_mj.config.mazeset import MAIN
 from tamwg_mj.config.run import PhaseConfig, TrialConfig
 from tamwg_mj.errors import TrialStopped
 from tamwg_mj.model.agent import Decision
+from tamwg_mj.runner.routes import PlaceLog, first_route, route_after_block
 from tamwg_mj.worlds.base import Sensed, TrialWorld
 
 # A trial's outcomes: the world's ("food", "arm_end"), the trial's limits ("timeout",
@@ -47,6 +48,8 @@ class TrialEpisode:
         self.food = None if self.food_arm == "none" else self.food_arm
         self.depth = opening_depth(self.layout.corridor_width)
         self.start_arm = self.layout.arm_at(self.pose[0], self.pose[1])
+        self.blocks = tuple(phase.blocks)
+        self.log = PlaceLog(self.layout, [maze.layout_blocks[b] for b in self.blocks])
         self.arms: list[str] = []
         self.outcome: str | None = None
         self.end_place = "none"
@@ -71,7 +74,8 @@ class TrialEpisode:
         """Put the rat and the food in place, and sense at the start."""
         self.wall0 = time.perf_counter()
         food_xy = None if self.food is None else self.maze.food_xy(self.food)
-        self.world.start_trial(food_xy=food_xy, start_pose=self.pose, trial=self.trial)
+        self.world.start_trial(food_xy=food_xy, start_pose=self.pose, trial=self.trial,
+                               blocks=self.blocks)
         return self._sense()
 
     def _sense(self) -> Sensed:
@@ -90,6 +94,7 @@ class TrialEpisode:
         sensed = self.sensed
         self.decisions += 1
         x, y, _ = sensed.true_pose
+        self.log.at(x, y)
         arm = self.layout.arm_at(x, y)
         if arm is not None and arm != self.start_arm and arm not in self.arms:
             self.arms.append(arm)
@@ -124,6 +129,18 @@ class TrialEpisode:
     def choice(self) -> str:
         """The first arm entered (but the start's), or "none"."""
         return self.arms[0] if self.arms else "none"
+
+    @property
+    def places(self) -> list[str]:
+        """The named places decided at, in order, and "block:NAME" where a block was met."""
+        return list(self.log.entries)
+
+    @property
+    def routes(self) -> tuple[str, str]:
+        """(the first route taken, the first route after the first block met), "none" each
+        when there is none (``[[maze.routes]]``)."""
+        routes = [(r.name, r.via) for r in self.maze.routes]
+        return first_route(self.places, routes), route_after_block(self.places, routes)
 
     @property
     def terminal(self) -> bool:

@@ -104,7 +104,7 @@ def _record(line: str) -> TrialRecord | None:
         if not isinstance(v, _JSON_TYPES[str(tp)]) or (
                 tp in ("int", "float", "int | None") and isinstance(v, bool)):
             return None
-    if not all(isinstance(a, str) for a in data["arms"]):
+    if not all(isinstance(a, str) for k in ("arms", "blocks", "places") for a in data[k]):
         return None
     return TrialRecord(**data)
 

@@ -46,6 +46,10 @@ class TrialRecord:
     probe: bool = False     # a probe trial: scored apart from the phase
     maze: str = MAIN        # the maze it ran in: "main" ([maze]) or a [mazes.NAME] table
     arm_angle_deg: int | None = None  # the choice's direction, clockwise from the start heading
+    blocks: list[str] = field(default_factory=list)  # the blocks set on the trial
+    places: list[str] = field(default_factory=list)  # named places decided at, "block:NAME" where one was met
+    route: str = "none"     # the first route taken ([[maze.routes]]), or "none"
+    route_after_block: str = "none"  # the first route after the rat first met a block, or "none"
 
 
 # A hook the recorder uses: called after every model step with (sensed, decision, agent).
@@ -94,6 +98,7 @@ def trial_record(episode: TrialEpisode, agent: TamWgAgent, phase_trial: int) -> 
     nodes = getattr(agent, "WorldGraphL", None)
     states = getattr(agent, "AffordancesSL", None)
     arms = list(episode.arms)
+    route, detour = episode.routes
     return TrialRecord(
         phase=episode.phase.name, phase_trial=phase_trial, trial=episode.trial,
         food_arm=episode.food_arm, choice=episode.choice, rewarded=episode.outcome == "food",
@@ -105,7 +110,9 @@ def trial_record(episode: TrialEpisode, agent: TamWgAgent, phase_trial: int) -> 
         merges=nodes.merges if nodes else 0, blocked_moves=episode.blocked,
         start=episode.start, end_place=episode.end_place, arms=arms, probe=episode.probe,
         maze=episode.maze_name,
-        arm_angle_deg=arm_angle(episode.layout, arms[0] if arms else None, episode.pose[2]))
+        arm_angle_deg=arm_angle(episode.layout, arms[0] if arms else None, episode.pose[2]),
+        blocks=list(episode.blocks), places=episode.places, route=route,
+        route_after_block=detour)
 
 
 def is_correct(record: TrialRecord) -> bool | None:

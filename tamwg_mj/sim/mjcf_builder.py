@@ -29,6 +29,11 @@ ROBOT_GEOM_GROUP = 2
 FOOD_PARKED = (0.0, 0.0, -5.0)
 
 
+def block_parked(index: int) -> tuple[float, float, float]:
+    """Where block ``index`` waits while it is not set: below the floor, out of every view."""
+    return (0.0, 0.0, -6.0 - index)
+
+
 def _r(values, nd: int = 6) -> list[float]:
     """Rounded floats, so the XML text does not carry float noise."""
     return [round(float(v), nd) + 0.0 for v in np.atleast_1d(values)]
@@ -130,10 +135,24 @@ def _add_world(root: mjcf.RootElement, maze: MazeConfig) -> None:
     food.add("geom", name=names.FOOD_GEOM, type="cylinder", material=names.FOOD_MATERIAL,
              size=_r([maze.food_radius, maze.food_height / 2]), pos=_r([0, 0, maze.food_height / 2]),
              contype=0, conaffinity=0)
+    _add_blocks(world, maze)
     x0, x1, y0, y1 = maze.layout_maze.bounds
     cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
     world.add("camera", name=names.OVERVIEW_CAMERA,
               pos=_r([cx, cy, 2 * max(x1 - cx, y1 - cy) + 1]), xyaxes=[1, 0, 0, 0, 1, 0], fovy=60)
+
+
+def _add_blocks(world: mjcf.Element, maze: MazeConfig) -> None:
+    """One mocap box per block, a wall across its corridor, parked below the floor: the World
+    moves it into place for the trials of a phase that sets it (so the rangefinders, the
+    cameras and the wheels all meet it). Its turn across the corridor is fixed here."""
+    hz = maze.wall_height / 2
+    for i, b in enumerate(maze.layout_blocks.values()):
+        half = np.radians(b.axis_deg) / 2
+        body = world.add("body", name=names.block_body(i), mocap=True,
+                         pos=list(block_parked(i)), quat=_r([np.cos(half), 0, 0, np.sin(half)]))
+        body.add("geom", name=f"{names.block_body(i)}_box", type="box", material="wall",
+                 size=_r([b.thickness / 2, b.span / 2, hz]), pos=_r([0, 0, hz]))
 
 
 def _add_robot(root: mjcf.RootElement, maze: MazeConfig, robot: RobotConfig) -> None:

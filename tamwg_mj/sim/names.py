@@ -21,3 +21,8 @@ def post_geom(colour: str) -> str:
     """The MJCF geom of the post of ``colour`` (colours are unique; a post's name is a free
     label for outputs, so it never has to be a valid, unused MJCF name)."""
     return f"post_{colour}"
+
+
+def block_body(index: int) -> str:
+    """The mocap body of the maze's ``index``-th block (block names are free labels)."""
+    return f"block_{index}"

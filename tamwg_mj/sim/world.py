@@ -24,7 +24,7 @@ from tamwg_mj.sim import names
 from tamwg_mj.sim._mujoco import mujoco
 from tamwg_mj.sim.assets import read_default_xml
 from tamwg_mj.sim.cameras import CameraInfo, camera_infos, range_ray_bearings_deg
-from tamwg_mj.sim.mjcf_builder import FOOD_PARKED, ROBOT_GEOM_GROUP, build_xml
+from tamwg_mj.sim.mjcf_builder import FOOD_PARKED, ROBOT_GEOM_GROUP, block_parked, build_xml
 from tamwg_mj.sim.observation import MotionObservation, Observation, Pose
 
 EGL_HELP = ("offscreen rendering failed (MUJOCO_GL={gl}: {exc}); install the EGL/Mesa "
@@ -90,6 +90,8 @@ class World:
         self._range_angles.setflags(write=False)
         self._food_mocap = int(m.body_mocapid[m.body(names.FOOD_BODY).id])
         self._food_mat = m.material(names.FOOD_MATERIAL).id
+        self._blocks = {b: int(m.body_mocapid[m.body(names.block_body(i)).id])
+                        for i, b in enumerate(self.maze.layout_blocks)}
         self._dt = float(m.opt.timestep)
         self._substeps = self.robot.substeps
         self._gyro_sigma = math.radians(self.robot.gyro_noise_dps)
@@ -144,6 +146,19 @@ class World:
         else:
             self._food_xy = (float(xy[0]), float(xy[1]))
             self.data.mocap_pos[self._food_mocap] = (*self._food_xy, 0.0)
+        mujoco.mj_kinematics(self.model, self.data)
+
+    def set_blocks(self, blocks: tuple[str, ...] | list[str]) -> None:
+        """Set the named blocks across their corridors and park the others."""
+        unknown = set(blocks) - set(self._blocks)
+        if unknown:
+            raise UserError(f"no block named {sorted(unknown)[0]!r} in this maze; its "
+                            f"blocks: {', '.join(self._blocks) or 'none'}")
+        slabs = self.maze.layout_blocks
+        for i, (name, mocap) in enumerate(self._blocks.items()):
+            on = name in blocks
+            self.data.mocap_pos[mocap] = (slabs[name].x, slabs[name].y, 0.0) if on \
+                else block_parked(i)
         mujoco.mj_kinematics(self.model, self.data)
 
     def eat(self) -> bool:

@@ -19,6 +19,7 @@ import numpy as np
 
 from tamwg_mj.config.run import PhaseConfig
 from tamwg_mj.sweep.probes import aggregate_probes, seed_probes
+from tamwg_mj.sweep.routes import DEFINITION as ROUTES_DEFINITION, aggregate_routes
 from tamwg_mj.sweep.stats import (POOLED_METHOD, T_METHOD, WILSON_METHOD, pooled_wilson,
                                   t_interval, wilson_interval)
 
@@ -185,8 +186,9 @@ def _choices(results: Sequence[SeedResult], phase: str) -> dict[str, Any]:
 
 
 def aggregate(results: Sequence[SeedResult], phases: Sequence[PhaseConfig], world: str,
-              failed: Sequence[int] = ()) -> dict[str, Any]:
-    """The aggregate of finished seeds (sorted by seed, so the order they finished in is moot)."""
+              failed: Sequence[int] = (), routes: Sequence[str] = ()) -> dict[str, Any]:
+    """The aggregate of finished seeds (sorted by seed, so the order they finished in is
+    moot); ``routes``: the maze's route names, scored when given (sweep/routes.py)."""
     results = sorted(results, key=lambda r: r.seed)
     roles = phase_roles(phases)
     per_seed = [seed_metrics(r, roles) for r in results]
@@ -228,6 +230,8 @@ def aggregate(results: Sequence[SeedResult], phases: Sequence[PhaseConfig], worl
     probes = aggregate_probes([seed_probes(r.trials) for r in results])
     if probes:
         out["probes"] = probes
+    if routes:
+        out["routes"] = aggregate_routes([r.trials for r in results], phases, routes)
     out["definitions"] = {
         "intervals": "ci95 is a 95% interval. A fraction of trials (training_last5_correct, "
                      "testing_first3_trained, testing_21_30_correct, testing_31_40_correct, "
@@ -262,6 +266,7 @@ def aggregate(results: Sequence[SeedResult], phases: Sequence[PhaseConfig], worl
                   "new-goal (+90) one, and Spearman's rho of angle against probe number",
         "testing_rise": "trials between the last testing trial on which at most 20% of seeds "
                         "chose the food arm and the first on which at least 80% did",
+        "routes": ROUTES_DEFINITION,
         "choice": "the first arm entered (but the start's); a trial that enters no arm "
                   "counts as neither",
         "choices": "per phase: its trial numbers, which are probes, and each seed's choice "

@@ -37,7 +37,8 @@ def _write_json(path: Path, data: dict[str, Any]) -> None:
 def grid_aggregate(grid: Grid, seeds: Sequence[int], aggs: Sequence[dict[str, Any]],
                    wall_time_s: float, jobs: int) -> dict[str, Any]:
     """The top-level aggregate.json: per group its setting and headline figures."""
-    groups = [{**g.as_json(), **{k: agg[k] for k in HEADLINE_KEYS}}
+    groups = [{**g.as_json(), **{k: agg[k] for k in HEADLINE_KEYS if k in agg},
+               **({"routes": agg["routes"]} if agg.get("routes") else {})}
               for g, agg in zip(grid.groups, aggs)]
     return {"kind": GRID_KIND, "format_version": FORMAT_VERSION, "keys": list(grid.keys),
             "seeds": list(seeds), "groups": groups,
@@ -84,7 +85,12 @@ def run_grid(args: argparse.Namespace, seeds: list[int], grid: Grid) -> int:
     top = grid_aggregate(grid, seeds, aggs, time.perf_counter() - wall0, args.jobs)
     _write_json(out / AGGREGATE_FILE, top)
     if any(agg["seeds"] for agg in aggs):
-        for path in grid_headlines(top, out / GRID_STEM):
+        paths = grid_headlines(top, out / GRID_STEM)
+        routed = [(g.name, a) for g, a in zip(grid.groups, aggs) if a.get("routes")]
+        if routed:          # the groups' routes and detours side by side
+            from tamwg_mj.sweep.route_figure import ROUTES, route_shares
+            paths += route_shares(routed, out / ROUTES)
+        for path in paths:
             if args.figures_to is not None:
                 atomic_write_bytes(args.figures_to / path.name, path.read_bytes())
     print(json.dumps({"groups": {g.name: headline(a) for g, a in zip(grid.groups, aggs)},

@@ -7,8 +7,9 @@ AGGREGATE_FILE = "aggregate.json"
 EXTS = ("png", "pdf")                 # every figure: a PNG for screens, a PDF for print
 # A sweep's figures (probes only with probe trials, the world graph only with a graph).
 FIGURE_STEMS = ("learning_curves", "choices", "trials_to_criterion",
-                "world_graph_habituation", "probes")
+                "world_graph_habituation", "probes", "routes")
 GRID_STEM = "grid_headlines"          # a grid's headline figures, group by group
+ROUTES_STEM = "routes"                # routes and detours (a maze with [[maze.routes]])
 
 
 def figure_files(stem: str) -> tuple[str, ...]:
@@ -17,4 +18,4 @@ def figure_files(stem: str) -> tuple[str, ...]:
 
 
 FIGURES = tuple(name for stem in FIGURE_STEMS for name in figure_files(stem))
-GRID_FIGURES = figure_files(GRID_STEM)
+GRID_FIGURES = figure_files(GRID_STEM) + figure_files(ROUTES_STEM)

@@ -126,7 +126,8 @@ class Collector:
 def write_aggregate(out: Path, results: Sequence[SeedResult], failed: Sequence[int], cfg: Any,
                     timing: dict[str, Any]) -> dict[str, Any]:
     """``out/aggregate.json`` of these seeds (with ``timing``); returns it."""
-    agg = aggregate(results, cfg.phase, cfg.world, failed)
+    agg = aggregate(results, cfg.phase, cfg.world, failed,
+                    routes=tuple(r.name for r in cfg.maze.routes))
     agg["timing"] = timing
     atomic_write_bytes(out / AGGREGATE_FILE,
                        (json.dumps(agg, indent=2, sort_keys=True) + "\n").encode())
@@ -151,6 +152,9 @@ def write_figures(agg: dict[str, Any], maze: Any, out: Path, copy_to: Path | Non
         paths += f.criterion_histogram(agg, out / f.CRITERION)
     if agg.get("probes"):
         paths += f.probe_angles(agg, out / f.PROBES)
+    if agg.get("routes"):
+        from tamwg_mj.sweep.route_figure import ROUTES, route_shares
+        paths += route_shares([("", agg)], out / ROUTES)
     graphs = [(s, read_graph(seed_dir(out, s) / GRAPH_FILE)) for s in agg["seeds"]]
     graphs = [(s, g) for s, g in graphs if g is not None]
     if graphs:

@@ -45,10 +45,12 @@ class TrialWorld(Protocol):
     """A world the runner can put the rat in, sense and act through."""
 
     def start_trial(self, *, food_xy: tuple[float, float] | None,
-                    start_pose: tuple[float, float, float], trial: int) -> None:
+                    start_pose: tuple[float, float, float], trial: int,
+                    blocks: tuple[str, ...] = ()) -> None:
         """Put the rat at the start (as the experimenter does) and the food at ``food_xy``
         (None: no food); ``trial`` (1-based over the run) seeds the trial's sensor noise, so a
-        resumed run draws the same."""
+        resumed run draws the same; ``blocks``: the maze's blocks set for the trial (the
+        others are out of the maze)."""
 
     def sense(self) -> Sensed:
         """Sense at the current pose; eats the food when it is within reach."""

@@ -18,6 +18,7 @@ import numpy as np
 from perception.compass import wrap_deg
 from tamwg_mj.config.maze import ROBOT_RADIUS, MazeConfig
 from tamwg_mj.geometry import ideal_food, ideal_scene
+from tamwg_mj.maze.blocks import with_blocks
 from tamwg_mj.maze.rays import ray_distances
 from perception.percept import Percept
 from tamwg_mj.model.agent import Decision
@@ -56,16 +57,27 @@ class KinematicWorld:
         self.maze = maze
         self.reach_radius = reach_radius
         self.body_radius = body_radius
-        self.segments = maze.layout_maze.walls
         self.pose = tuple(maze.start_pose)
         self.food: tuple[float, float] | None = None
         self.sim_time = 0.0
-        self._scenes, self._food, self._free = Memo(), Memo(), Memo()
+        # Walls and memos per set of blocks: a block changes what is perceived at a pose.
+        self._views: dict[tuple[str, ...], tuple[np.ndarray, Memo, Memo, Memo]] = {}
+        self._set_blocks(())
+
+    def _set_blocks(self, blocks: tuple[str, ...]) -> None:
+        key = tuple(sorted(blocks))
+        if key not in self._views:
+            slabs = tuple(self.maze.layout_blocks[b] for b in key)
+            self._views[key] = (with_blocks(self.maze.layout_maze.walls, slabs),
+                                Memo(), Memo(), Memo())
+        self.segments, self._scenes, self._food, self._free = self._views[key]
 
     def start_trial(self, *, food_xy: tuple[float, float] | None,
-                    start_pose: tuple[float, float, float], trial: int = 1) -> None:
+                    start_pose: tuple[float, float, float], trial: int = 1,
+                    blocks: tuple[str, ...] = ()) -> None:
         self.pose = tuple(float(v) for v in start_pose)
         self.food = None if food_xy is None else (float(food_xy[0]), float(food_xy[1]))
+        self._set_blocks(blocks)
 
     def sense(self) -> Sensed:
         eaten = False

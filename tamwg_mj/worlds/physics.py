@@ -64,12 +64,14 @@ class PhysicsWorld:
         self.scene = scene_spec(maze, cfg.robot)
 
     def start_trial(self, *, food_xy: tuple[float, float] | None,
-                    start_pose: tuple[float, float, float], trial: int) -> None:
+                    start_pose: tuple[float, float, float], trial: int,
+                    blocks: tuple[str, ...] = ()) -> None:
         # Each trial's sensor noise comes from (seed, trial): a resumed run draws the same.
         seed = int(np.random.SeedSequence([self.cfg.seed, trial]).generate_state(1)[0])
         self.world.reset(seed=seed, start_pose=start_pose)
         self._path.clear()
         self.world.set_food(food_xy)
+        self.world.set_blocks(blocks)
         self.fault_rng = np.random.default_rng(np.random.SeedSequence([self.cfg.seed, trial, 0xFA]))
         self.slip.reset()
         t = self.cfg.trial
