@@ -32,6 +32,9 @@ COLOURS: dict[str, tuple[float, float, float]] = {
     "rose": (1.0, 0.0, 0.5),         # 330
 }
 FOOD_COLOUR = "green"
+# Water, the thirst drive's resource, is cyan: 60 degrees from the food; a maze whose rat
+# looks for water may not have a cyan post (the run config refuses one).
+WATER_COLOUR = "cyan"
 POST_COLOURS = tuple(c for c in COLOURS if c != FOOD_COLOUR)
 
 # OpenCV 8-bit hue is degrees / 2 (0..179).

@@ -1,4 +1,4 @@
-"""Landmark and food detection over the camera rig: frames -> sightings."""
+"""Landmark, food and water detection over the camera rig: frames -> sightings."""
 
 from __future__ import annotations
 
@@ -70,15 +70,17 @@ def _best(cands: list[Candidate], spec: CylinderSpec, top_edge: bool, shape_ok,
 
 
 def detect_objects(frames: Mapping[str, np.ndarray], cameras: Sequence[CameraModel],
-                   posts: Mapping[str, CylinderSpec], food: CylinderSpec | None,
-                   food_colour: str = "green",
-                   ) -> tuple[tuple[LandmarkSighting, ...], FoodSighting | None, tuple[str, ...]]:
-    """Posts (by colour) and food seen in the frames: (landmarks, food, flags).
+                   posts: Mapping[str, CylinderSpec],
+                   resources: Mapping[str, tuple[str, CylinderSpec]],
+                   ) -> tuple[tuple[LandmarkSighting, ...], dict[str, FoodSighting],
+                              tuple[str, ...]]:
+    """Posts (by colour) and resources seen in the frames: (landmarks, sightings, flags).
 
-    ``posts`` maps a post colour to its size; ``food`` is None when no food is looked for.
-    A colour seen as two separate plausible objects is ambiguous and is not reported.
+    ``posts`` maps a post colour to its size; ``resources`` maps a resource's name ("food",
+    "water") to its colour and size (only those looked for). A colour seen as two separate
+    plausible objects is ambiguous and is not reported (flag ``NAME_ambiguous``).
     """
-    colours = tuple(posts) + ((food_colour,) if food is not None else ())
+    colours = tuple(posts) + tuple(c for c, _ in resources.values())
     seams = _covered_seams(frames, cameras)
     tol = max((math.degrees(1.5 / c.fx) for c in cameras), default=1.0)
     cands = [_uncut_at_seams(c, seams, tol) for c in fuse(collect_blobs(frames, cameras, colours))]
@@ -93,14 +95,13 @@ def detect_objects(frames: Mapping[str, np.ndarray], cameras: Sequence[CameraMod
             e = found[0]
             landmarks.append(LandmarkSighting(colour, wrap_deg(e.bearing_deg), e.distance_m,
                                               e.confidence))
-    food_sighting = None
-    if food is not None:
-        found, ambiguous = _best([c for c in cands if c.colour == food_colour], food, False,
+    sightings: dict[str, FoodSighting] = {}
+    for name, (colour, spec) in resources.items():
+        found, ambiguous = _best([c for c in cands if c.colour == colour], spec, False,
                                  plausible_food)
         if ambiguous:
-            flags.append("food_ambiguous")
+            flags.append(f"{name}_ambiguous")
         elif found:
             e = found[0]
-            food_sighting = FoodSighting(wrap_deg(e.bearing_deg), e.distance_m, e.confidence)
-    return tuple(landmarks), food_sighting, tuple(flags)
-
+            sightings[name] = FoodSighting(wrap_deg(e.bearing_deg), e.distance_m, e.confidence)
+    return tuple(landmarks), sightings, tuple(flags)

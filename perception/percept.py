@@ -42,6 +42,7 @@ class Percept:
 
     landmarks: tuple[LandmarkSighting, ...] = ()
     food: FoodSighting | None = None
+    water: FoodSighting | None = None     # the second resource (thirst), seen like the food
     openings_deg: tuple[float, ...] = ()
     # Free distance along each opening (same order as openings_deg), metres.
     opening_clearance_m: tuple[float, ...] = ()

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from perception.camera import CameraModel
-from perception.colour import FOOD_COLOUR
+from perception.colour import FOOD_COLOUR, WATER_COLOUR
 from perception.detect import detect_objects
 from perception.frames import frame_problem
 from perception.landmarks import CylinderSpec
@@ -33,6 +33,8 @@ class SceneSpec:
 
     posts: Mapping[str, CylinderSpec] = field(default_factory=dict)   # by colour
     food: CylinderSpec | None = None
+    water: CylinderSpec | None = None        # the second resource (thirst), None: not looked for
+    water_colour: str = WATER_COLOUR
     half_width: float = ROBOT_RADIUS        # half the band an opening must leave free (m)
     wall_dirs_deg: tuple[float, ...] = AXES
     opening_depth: float = OPENING_DEPTH    # how far that band must be free (m)
@@ -65,7 +67,7 @@ def perceive(images: Images | None, cameras: Sequence[CameraModel], ranges: np.n
     if not isinstance(scene, SceneSpec):     # a caller's bug, not a sensor fault: say so
         raise TypeError(f"perceive() needs a SceneSpec, got {type(scene).__name__}")
     flags: list[str] = []
-    landmarks, food = (), None
+    landmarks, food, water = (), None, None
     try:
         if images is None:
             flags.append("no_images")
@@ -79,12 +81,17 @@ def perceive(images: Images | None, cameras: Sequence[CameraModel], ranges: np.n
                 else:
                     flags.append(f"{problem}:{cam.name}")
             if usable and cameras:
-                food_spec = scene.food if look_for_food else None
-                landmarks, food, det_flags = detect_objects(
-                    usable, cameras, scene.posts, food_spec, FOOD_COLOUR)
+                resources = {}
+                if look_for_food and scene.food is not None:
+                    resources["food"] = (FOOD_COLOUR, scene.food)
+                if look_for_food and scene.water is not None:
+                    resources["water"] = (scene.water_colour, scene.water)
+                landmarks, seen, det_flags = detect_objects(usable, cameras, scene.posts,
+                                                            resources)
+                food, water = seen.get("food"), seen.get("water")
                 flags.extend(det_flags)
     except Exception as exc:  # noqa: BLE001 - the control loop must keep running
-        landmarks, food = (), None
+        landmarks, food, water = (), None, None
         flags.append(f"vision_error:{type(exc).__name__}")
     try:
         dirs = scene.wall_dirs_deg if wall_dirs_deg is None else wall_dirs_deg
@@ -92,9 +99,9 @@ def perceive(images: Images | None, cameras: Sequence[CameraModel], ranges: np.n
                                half_width=scene.half_width, wall_dirs_deg=dirs,
                                depth=scene.opening_depth)
     except Exception as exc:  # noqa: BLE001
-        return Percept(landmarks=landmarks, food=food,
+        return Percept(landmarks=landmarks, food=food, water=water,
                        flags=tuple(flags) + (f"ranges_error:{type(exc).__name__}",))
-    return Percept(landmarks=tuple(landmarks), food=food, openings_deg=scan.openings_deg,
+    return Percept(landmarks=tuple(landmarks), food=food, water=water, openings_deg=scan.openings_deg,
                    opening_clearance_m=scan.clearance_m,
                    forward_clearance_m=scan.forward_clearance_m, ahead=scan.ahead,
                    flags=tuple(flags) + scan.flags)

@@ -137,7 +137,7 @@ class Session:
         ep = TrialEpisode(self.worlds.get(plan), plan.maze, nxt.phase, self.cfg.trial,
                           trial=nxt.trial, start=plan.start, probe=plan.probe,
                           maze_name=plan.maze_name)
-        self.agent.reset_trial(ep.start_xy)
+        self.agent.reset_trial(ep.start_xy, ep.drive_levels)
         self._episode, self._next = ep, nxt
         try:
             self._sensed = ep.begin()
@@ -152,7 +152,8 @@ class Session:
         ep, sensed = self._episode, self._sensed
         assert ep is not None and sensed is not None
         decision = self.agent.step(sensed.percept, sensed.odometry,
-                                   FoodSignal(eaten=sensed.food_eaten))
+                                   FoodSignal(eaten=sensed.food_eaten,
+                                              drank=sensed.water_drunk))
         over = ep.over or ep.conclude(look_again=decision.look_again)
         if not over:
             try:

@@ -208,7 +208,7 @@ def test_food_terminates_with_its_reward_and_a_limit_truncates():
     steps = _drive(env, [2] * 6 + [4] * 8)
     last = steps[-1]
     assert last.last() and last.discount == 0.0 and last.reward == 1.0
-    assert env.reward_terms == {"food": 1.0} and sum(env.reward_terms.values()) == last.reward
+    assert env.reward_terms == {"food": 1.0, "water": 0.0} and sum(env.reward_terms.values()) == last.reward
     assert env.last_record.outcome == "food" and env.last_record.choice == "left"
     assert all(ts.reward == 0.0 for ts in steps[1:-1])
     _, again, terminated, _ = env.core.step(2)      # past the end: the end again, unpaid

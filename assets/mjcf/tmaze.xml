@@ -18,6 +18,7 @@
     <material name="post_blue" class="/" emission="1" specular="0" shininess="0" rgba="0 0 1 1"/>
     <material name="post_yellow" class="/" emission="1" specular="0" shininess="0" rgba="1 1 0 1"/>
     <material name="food" class="/" emission="1" specular="0" shininess="0" rgba="0 1 0 0"/>
+    <material name="water" class="/" emission="1" specular="0" shininess="0" rgba="0 1 1 0"/>
     <material name="robot" class="/" specular="0" rgba="0.25 0.25 0.25 1"/>
   </asset>
   <worldbody>
@@ -36,6 +37,9 @@
     <geom name="post_yellow" class="/" type="cylinder" size="0.1 0.6" material="post_yellow" pos="1.1 0.4 0.6"/>
     <body name="food" pos="0 0 -5" mocap="true">
       <geom name="food" class="/" type="cylinder" contype="0" conaffinity="0" size="0.06 0.06" material="food" pos="0 0 0.06"/>
+    </body>
+    <body name="water" pos="0 0 -10" mocap="true">
+      <geom name="water" class="/" type="cylinder" contype="0" conaffinity="0" size="0.06 0.06" material="water" pos="0 0 0.06"/>
     </body>
     <camera name="overview" class="/" fovy="60" pos="0 1.25 4.5" xyaxes="1 0 0 0 1 0"/>
     <body name="robot" pos="0 0.25 0.035" quat="0.707107 0 0 0.707107">

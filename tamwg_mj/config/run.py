@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any, ClassVar, Literal, Mapping, get_args
 
 from controllers.config import ControllerConfig
+from perception.colour import WATER_COLOUR
 from tamwg_mj.config.loader import build, read_toml
 from tamwg_mj.config.overrides import apply_settings, check_key
 from tamwg_mj.errors import ConfigError, check_label, check_ranges, require
@@ -49,11 +50,22 @@ class PhaseConfig:
     probe_maze: str = ""           # the maze of the probes: a [mazes.NAME] table; "" = the phase's
     probe_start: str = ""          # start place of a probe; "" = the probe maze's start
     probe_food: str = "none"       # the arm end holding food on a probe: "none" or a place
+    # Hunger and thirst [Hirsh 1978, as Guazzelli modelled it]: needs model.drives = ["hunger", "thirst"].
+    water: str = "none"            # the arm end holding water: "none" or a place (no water on probes)
+    drive: Literal["", "hunger", "thirst"] = ""  # deprived of this before every trial (the other sated); "": levels as they are
+    deprived: float = 0.9          # the deprived drive's level at a trial's start, fraction of its maximum
+    sated: float = 0.1             # the other drive's level at a trial's start, fraction of its maximum
 
     def __post_init__(self) -> None:
         check_label(self.name, "name")
         check_ranges(self, {"trials": (1, 100_000, ""), "probe_every": (0, 100_000, "")})
         require(bool(self.food), "food", 'must be "none" or a place name')
+        require(bool(self.water), "water", 'must be "none" or a place name')
+        require(self.water == "none" or self.water != self.food, "water",
+                f"is at {self.water!r}, where the food is: put them at different arm ends")
+        for key in ("deprived", "sated"):
+            require(0.0 <= getattr(self, key) <= 1.0, key,
+                    f"must be a fraction of the drive's maximum in [0, 1], got {getattr(self, key)}")
         if isinstance(self.start, tuple):
             require(len(self.start) >= 1 and all(self.start), "start",
                     "a list of starts needs at least one place name, none empty")
@@ -90,6 +102,22 @@ class PhaseConfig:
     @property
     def food_place(self) -> str | None:
         return None if self.food == "none" else self.food
+
+    @property
+    def water_place(self) -> str | None:
+        return None if self.water == "none" else self.water
+
+    @property
+    def goal(self) -> str:
+        """The arm a trial is scored by: the water's when the rat is thirsty, else the food's."""
+        return self.water if self.drive == "thirst" else self.food
+
+    def drive_levels(self) -> dict[str, float] | None:
+        """The drives' levels deprivation sets before each trial (None: as they are)."""
+        if not self.drive:
+            return None
+        other = "thirst" if self.drive == "hunger" else "hunger"
+        return {self.drive: self.deprived, other: self.sated}
 
     @property
     def starts(self) -> tuple[str, ...]:
@@ -201,6 +229,20 @@ class RunConfig:
         require(len(set(names)) == len(names), "phase", f"phase names repeat: {names}")
         check_mazes(self)
         self._check_maze_fits()
+        self._check_drives()
+
+    def _check_drives(self) -> None:
+        """Water and thirst need a rat with a thirst drive, whose water no post looks like."""
+        for i, phase in enumerate(self.phase):
+            for key, used in (("water", phase.water != "none"), ("drive", bool(phase.drive))):
+                require(not used or self.model.has_thirst, f"phase[{i}].{key}",
+                        'needs a thirsty rat: set model.drives = ["hunger", "thirst"]')
+        if self.model.has_thirst:
+            for name in used_mazes(self):
+                cyan = [p.name for p in maze_named(self, name).posts if p.colour == WATER_COLOUR]
+                require(not cyan, "model.drives", f"the rat looks for {WATER_COLOUR} water, "
+                        f"but post {(cyan or [''])[0]!r} is {WATER_COLOUR}: give it another "
+                        "colour")
 
     def _check_model_size(self) -> None:
         """Refuse, before anything is allocated, a model too big to build: the feature
@@ -228,6 +270,8 @@ class RunConfig:
             _places(name, m, phase.starts, f"phase[{i}].start")
             if phase.food_place is not None:
                 _places(name, m, [phase.food_place], f"phase[{i}].food")
+            if phase.water_place is not None:
+                _places(name, m, [phase.water_place], f"phase[{i}].water")
             for start in phase.starts or (m.start_place or m.layout_maze.start,):
                 p = m.layout_maze.place(start)
                 check_reachable(m.layout_maze, (p.x, p.y))

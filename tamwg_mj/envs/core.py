@@ -80,7 +80,7 @@ class TrialEnvCore:
         self.next: NextTrial | None = None
         self.sensed: Sensed | None = None
         self.last_record: TrialRecord | None = None
-        self.reward_terms: dict[str, float] = {"food": 0.0}
+        self.reward_terms: dict[str, float] = {"food": 0.0, "water": 0.0}
         self._fans = Memo()
 
     # --- episodes ---------------------------------------------------------------------------
@@ -117,7 +117,7 @@ class TrialEnvCore:
                                     self.cfg.trial, trial=nxt.trial, start=plan.start,
                                     probe=plan.probe, maze_name=plan.maze_name)
         self.last_record = None
-        self.reward_terms = {"food": 0.0}
+        self.reward_terms = {"food": 0.0, "water": 0.0}
         try:
             self.sensed = self.episode.begin()
             self.episode.conclude()
@@ -146,8 +146,10 @@ class TrialEnvCore:
             if ep.over:
                 self._finish()
         assert self.sensed is not None
-        reward = FOOD_REWARD if acted and self.sensed.food_eaten else 0.0
-        self.reward_terms = {"food": reward}
+        # One term per resource: eating, and drinking (a thirsty rat's protocol).
+        self.reward_terms = {"food": FOOD_REWARD if acted and self.sensed.food_eaten else 0.0,
+                             "water": FOOD_REWARD if acted and self.sensed.water_drunk else 0.0}
+        reward = sum(self.reward_terms.values())
         return self.observe(), reward, ep.terminal, ep.over and not ep.terminal
 
     def _finish(self) -> None:

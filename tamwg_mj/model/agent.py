@@ -34,6 +34,7 @@ class FoodSignal:
     """What the world says about food at this step (perceived food comes in the Percept)."""
 
     eaten: bool = False
+    drank: bool = False     # the rat drank water at this step (a rat with a thirst drive)
 
 
 @dataclass(frozen=True)
@@ -77,6 +78,8 @@ class TamWgAgent:
         # --- the 17 modules, by their paper names ---------------------------------------------
         self.Rat = Rat()
         self.Drive = Drive(params.drive)
+        # Thirst: the second drive of Guazzelli's MotivationalS, present when listed.
+        self.Thirst = Drive(params.thirst) if params.has_thirst else None
         # Our addition, not a paper module: the openings believed over looks (docs/model.md).
         self.AffordanceEvidence = AffordanceEvidence(s)
         self.AffordancesPS = AffordancesPS(s)
@@ -91,7 +94,8 @@ class TamWgAgent:
         self.LandmarksL = fdl("LandmarksL", n_lm * f.units)
         self.InputPCL = InputPCL(s.ipcl_gains)
         self.PlaceCellL = fdl("PlaceCellL", 3 * f.units)
-        self.WorldGraphL = WorldGraphL(params.wg, f.units)
+        self.WorldGraphL = WorldGraphL(params.wg, f.units,
+                                       ("thirst",) if params.has_thirst else ())
         self.MotivationalS = MotivationalS(params.action, params.tam, params.wg,
                                            s.affordance_sigma, self.rng, params.lesion)
         self.ActionSelectionS = ActionSelectionS(params.action)
@@ -112,9 +116,16 @@ class TamWgAgent:
         check_compatible(self, meta, folder)
         restore_agent(self, arrays, meta)
 
-    def reset_trial(self, start_xy: tuple[float, float]) -> None:
+    def reset_trial(self, start_xy: tuple[float, float],
+                    drives: dict[str, float] | None = None) -> None:
         """A new trial: the experimenter puts the rat at ``start_xy`` (m), which anchors its
-        DynamicRL."""
+        DynamicRL; ``drives`` (fraction of each drive's maximum, e.g. {"hunger": 0.9,
+        "thirst": 0.1}) are the levels deprivation left it with (None: as they are)."""
+        for name, level in (drives or {}).items():
+            drive = self.Drive if name == "hunger" else self.Thirst
+            if drive is None:
+                raise ValueError(f"the rat has no {name} drive: add it to model.drives")
+            drive.hunger = float(level) * drive.p.max_hunger
         self.start_xy = (float(start_xy[0]), float(start_xy[1]))
         self.Rat.reset_trial()
         self.AffordanceEvidence.reset_trial()
@@ -132,13 +143,17 @@ class TamWgAgent:
         zeros = np.zeros(N_CELLS)
         diagnostics: dict[str, object] = {
             "aPS": zeros, "RE_TAM": zeros, "RE_WG": zeros, "I": zeros,
-            "drive": self.Drive.hunger, "reward": 0.0, "reinforcement": 0.0, "delta_tam": 0.0,
+            "drive": self.Drive.hunger, "thirst": self._thirst_level(), "reward": 0.0,
+            "reinforcement": 0.0, "delta_tam": 0.0,
             "delta_wg": 0.0, "wg_expectations": np.zeros(8), "wg_node": self.WorldGraphL.current,
             "aff_state": self.AffordancesSL.current, "aff_changed": False,
             "heading_index": heading, "turns": (), "believed_turns": believed,
-            "food_seen": False,
+            "food_seen": False, "water_seen": False,
         }
         return Decision(0.0, direction_to_heading(heading), 0.0, diagnostics, look_again=True)
+
+    def _thirst_level(self) -> float:
+        return 0.0 if self.Thirst is None else self.Thirst.hunger
 
     def reinforcement(self, food_seen: bool, ate: bool, reward: float, level: float) -> float:
         """Positive when the last movement let the rat perceive (or eat) food, else negative."""
@@ -151,13 +166,23 @@ class TamWgAgent:
              food: FoodSignal = FoodSignal()) -> Decision:
         look = self.Rat.peek(percept, odometry)
         believed, act = self.AffordanceEvidence(look)
-        if not act and not food.eaten:
+        if not act and not food.eaten and not food.drank:
             return self._look_again(odometry, believed)
         rat = self.Rat.take(look)
         food_seen = rat.food_bearing is not None
         drive = self.Drive.step(ate=food.eaten, food_seen=food_seen)
         level = drive.previous / self.params.drive.max_hunger
-        r = self.reinforcement(food_seen, food.eaten, drive.reward, level)
+        r = r_hunger = self.reinforcement(food_seen, food.eaten, drive.reward, level)
+        more: dict[str, float] = {}
+        thirst_level, water_seen = 0.0, rat.water_bearing is not None
+        if self.Thirst is not None:
+            thirst = self.Thirst.step(ate=food.drank, food_seen=water_seen)
+            thirst_level = thirst.previous / self.params.thirst.max_hunger
+            more["thirst"] = self.reinforcement(water_seen, food.drank, thirst.reward,
+                                                thirst_level)
+            # TAM has no drive input: it learns from whichever resource the move found.
+            if max(r_hunger, more["thirst"]) > 0:
+                r = max(r_hunger, 0.0) + max(more["thirst"], 0.0)
         # TAM: affordances (as believed over looks) -> state -> actor-critic.
         aps = self.AffordancesPS(believed)
         afdl = self.AffordancesFDL(aps)
@@ -175,17 +200,23 @@ class TamWgAgent:
         lfdl = self.LandmarksL(np.concatenate(lfdls))
         ipcl = self.InputPCL(wfdl, pifdl, lfdl)
         pcl = self.PlaceCellL(ipcl)
-        delta_wg = self.WorldGraphL.reinforce(r, pcl)
+        delta_wg = self.WorldGraphL.reinforce(r_hunger, pcl, more)
         # A turn where the rat stands shows the same place from another side: its affordance
         # pattern (egocentric) changes, but that is no new place (docs/model.md).
         turned_in_place = self.trial_step > 0 and \
             math.hypot(*rat.moved) < self.params.wg.in_place_m
         node = self.WorldGraphL.update(pcl, rat.heading_index, changed and not turned_in_place,
                                        (rat.x, rat.y))
-        ex = self.WorldGraphL.expectations(pcl)
+        # Each drive's expectation counts by its level against the strongest drive's.
+        weights = None
+        if self.Thirst is not None:
+            top = max(level, thirst_level, 1e-9)
+            weights = {"hunger": level / top, "thirst": thirst_level / top}
+        ex = self.WorldGraphL.expectations(pcl, weights)
         # Motivation and action selection.
         fields = self.MotivationalS(list(rat.turns), rat.heading_index,
-                                    self.AffordancesSL.weights(), ex, rat.food_bearing, level)
+                                    self.AffordancesSL.weights(), ex, rat.food_bearing, level,
+                                    rat.water_bearing, thirst_level)
         if rat.turns:
             action = self.ActionSelectionS(fields, list(rat.turns), rat.clearances,
                                            rat.heading_index, rat.ahead)
@@ -203,6 +234,7 @@ class TamWgAgent:
             "AF": fields.af, "ST": fields.st, "RE_TAM": fields.re_tam, "RE_WG": fields.re_wg,
             "I": fields.total, "wg_expectations": ex, "wg_node": node,
             "aff_state": aff_state, "aff_changed": changed, "drive": drive.hunger,
+            "thirst": self._thirst_level(), "water_seen": water_seen,
             "reinforcement": r, "reward": drive.reward, "delta_tam": delta_tam,
             "delta_wg": delta_wg, "heading_index": rat.heading_index, "turns": rat.turns,
             "believed_turns": believed,

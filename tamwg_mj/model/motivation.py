@@ -52,17 +52,14 @@ class MotivationalS:
 
     def __call__(self, turns: list[int], heading_index: int, tam_weights: np.ndarray,
                  wg_expectations: np.ndarray, food_bearing: float | None,
-                 hunger_level: float) -> MotivationFields:
+                 hunger_level: float, water_bearing: float | None = None,
+                 thirst_level: float = 0.0) -> MotivationFields:
         options = action_affordances(turns)
         af = np.clip(turn_bumps(options, [1.0] * len(options), self.aff_sigma), 0.0, 1.0)
-        st = np.zeros(N_CELLS)
-        if food_bearing is not None:
-            centre = turn_to_cell(food_bearing)
-            st = bump(centre, self.a.stimulus_sigma, self.a.stimulus_gain * hunger_level)
-            if abs(abs(food_bearing) - 180.0) < 10.0:      # behind: code both ends
-                other = centre + 72.0 if centre < 40 else centre - 72.0   # the same turn +-360
-                st = np.maximum(st, bump(other, self.a.stimulus_sigma,
-                                         self.a.stimulus_gain * hunger_level))
+        # ST: each perceived resource, as strong as the drive it satisfies.
+        st = self._stimulus(food_bearing, hunger_level)
+        if water_bearing is not None:
+            st = np.maximum(st, self._stimulus(water_bearing, thirst_level))
         dirs = [absolute_direction(heading_index, t) for t in options]
         re_tam = turn_bumps(options, [float(tam_weights[d]) for d in dirs], self.tam.re_sigma)
         re_wg = turn_bumps(options, [float(wg_expectations[d]) for d in dirs], self.wg.re_sigma)
@@ -78,6 +75,17 @@ class MotivationalS:
             for c in option_cells(t):
                 allowed[max(c - 2, 0): c + 3] = True
         return MotivationFields(af, st, re_tam, re_wg, noise_tam, noise_wg, total, allowed)
+
+    def _stimulus(self, bearing: float | None, level: float) -> np.ndarray:
+        """A bump at the resource's bearing, of height gain x drive level (zeros: unseen)."""
+        if bearing is None:
+            return np.zeros(N_CELLS)
+        centre = turn_to_cell(bearing)
+        st = bump(centre, self.a.stimulus_sigma, self.a.stimulus_gain * level)
+        if abs(abs(bearing) - 180.0) < 10.0:      # behind: code both ends
+            other = centre + 72.0 if centre < 40 else centre - 72.0   # the same turn +-360
+            st = np.maximum(st, bump(other, self.a.stimulus_sigma, self.a.stimulus_gain * level))
+        return st
 
 
 @dataclass(frozen=True)

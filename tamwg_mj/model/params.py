@@ -212,11 +212,25 @@ class ModelParams:
     # selection (the fornix lesion: TAM alone), "tam" cuts RE_TAM (and its noise).
     lesion: Literal["none", "wg", "tam"] = "none"  # none; wg: TAM alone (fornix lesion, no RE_WG); tam: the world graph alone (no RE_TAM)
     drive: DriveParams = field(default_factory=DriveParams)
+    # Guazzelli's MotivationalS combines hunger and thirst: with "thirst" listed, a second
+    # drive (its own equation, [model.thirst]) is reinforced by water as hunger is by food,
+    # and the world graph learns an expectation per drive [D] (docs/model.md, "Drives").
+    drives: tuple[str, ...] = ("hunger",)  # the rat's drives: ["hunger"] or ["hunger", "thirst"]
+    thirst: DriveParams = field(default_factory=DriveParams)
     fdl: FDLParams = field(default_factory=FDLParams)
     schema: SchemaParams = field(default_factory=SchemaParams)
     tam: TAMParams = field(default_factory=TAMParams)
     wg: WGParams = field(default_factory=WGParams)
     action: ActionParams = field(default_factory=ActionParams)
+
+
+    def __post_init__(self) -> None:
+        require(self.drives in (("hunger",), ("hunger", "thirst")), "drives",
+                f'must be ["hunger"] or ["hunger", "thirst"], got {list(self.drives)}')
+
+    @property
+    def has_thirst(self) -> bool:
+        return "thirst" in self.drives
 
 
 def default_config() -> ModelParams:

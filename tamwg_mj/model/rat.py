@@ -3,7 +3,7 @@
 In NSL the Rat module held the true pose and computed distances and angles to food and
 landmarks itself. Here those come from the robot's perception (a Percept) and odometry;
 Rat turns them into what the other modules read: the heading as one of eight directions,
-the movement since the last step (for DynamicRL), the landmarks by name, and the food.
+the movement since the last step (for DynamicRL), the landmarks by name, the food and water.
 """
 
 from __future__ import annotations
@@ -29,6 +29,8 @@ class RatState:
     food_bearing: float | None
     food_distance: float | None
     ahead: dict[int, tuple[Stretch, ...]] = field(default_factory=dict)  # turn -> stretches
+    water_bearing: float | None = None
+    water_distance: float | None = None
 
 
 class Rat:
@@ -65,10 +67,12 @@ class Rat:
                 ahead[t] = st
             turns[t] = max(turns.get(t, 0.0), clear)
         landmarks = {s.name: (s.bearing_deg, s.distance_m) for s in percept.landmarks}
-        food = percept.food
+        food, water = percept.food, percept.water
         return RatState(x, y, theta, heading_index, moved, tuple(sorted(turns)), turns, landmarks,
                         None if food is None else food.bearing_deg,
-                        None if food is None else food.distance_m, ahead)
+                        None if food is None else food.distance_m, ahead,
+                        None if water is None else water.bearing_deg,
+                        None if water is None else water.distance_m)
 
 
 def _pad(values: tuple[float, ...], n: int) -> tuple[float, ...]:

@@ -57,6 +57,11 @@ def _graph_arrays(agent: Any) -> dict[str, np.ndarray]:
         "wg.arcs": np.array(arcs, dtype=float).reshape(len(arcs), 5),
         "wg.critic": wg.critic, "wg.actor": wg.actor,
         "wg.prev_x": wg._prev_x if wg._prev_x is not None else np.zeros(0),
+        # Further drives' learners (thirst), under keys of their own.
+        **{k: v for d in wg.more_drives for k, v in (
+            (f"wg.weights.{d}", np.array([wg.nodes[i].drive_weights[d] for i in ids])
+             .reshape(len(ids), N_DIRECTIONS)),
+            (f"wg.critic.{d}", wg.drive_critic[d]), (f"wg.actor.{d}", wg.drive_actor[d]))},
     }
 
 
@@ -78,6 +83,7 @@ def agent_meta(agent: Any) -> dict[str, Any]:
         "params": _plain(agent.params),
         "landmarks": list(agent.landmark_names),
         "drive": agent.Drive.hunger,
+        "thirst": None if agent.Thirst is None else agent.Thirst.hunger,
         "trial_step": agent.trial_step,
         "rat_last_xy": agent.Rat._last_xy,
         "asl": {"current": asl.current, "previous": asl.previous},
@@ -147,6 +153,8 @@ def restore_agent(agent: Any, arrays: dict[str, np.ndarray], meta: dict[str, Any
                 node.patterns[d] = np.array(arrays["wg.patterns"][k, d])
         node.weights = np.array(arrays["wg.weights"][k], dtype=float)
         node.traces = np.array(arrays["wg.traces"][k], dtype=float)
+        node.drive_weights = {d: np.array(arrays[f"wg.weights.{d}"][k], dtype=float)
+                              for d in wg.more_drives}
         node.position_sum = np.array(arrays["wg.position_sum"][k], dtype=float)
         node.visits = int(arrays["wg.visits"][k])
         node.places = np.array(arrays["wg.places"][(ends[k - 1] if k else 0):ends[k]], dtype=float)
@@ -156,11 +164,16 @@ def restore_agent(agent: Any, arrays: dict[str, np.ndarray], meta: dict[str, Any
     wg.critic = np.array(arrays["wg.critic"], dtype=float)
     wg.actor = np.array(arrays["wg.actor"], dtype=float)
     wg._prev_x = np.array(arrays["wg.prev_x"]) if arrays["wg.prev_x"].size else None
+    for d in wg.more_drives:
+        wg.drive_critic[d] = np.array(arrays[f"wg.critic.{d}"], dtype=float)
+        wg.drive_actor[d] = np.array(arrays[f"wg.actor.{d}"], dtype=float)
     g = meta["wg"]
     wg.next_id, wg.current, wg.merges = g["next_id"], g["current"], g["merges"]
     wg.steps_since_node, wg._prev_dir = g["steps_since_node"], g["prev_dir"]
     agent.DynamicRL.anchor = np.array(arrays["drl.anchor"], dtype=float)
     agent.Drive.hunger = float(meta["drive"])
+    if agent.Thirst is not None:
+        agent.Thirst.hunger = float(meta["thirst"])
     agent.trial_step = int(meta["trial_step"])
     last = meta["rat_last_xy"]
     agent.Rat._last_xy = None if last is None else (float(last[0]), float(last[1]))

@@ -43,6 +43,8 @@ class Node:
     patterns: dict[int, np.ndarray] = field(default_factory=dict)   # direction -> pattern
     weights: np.ndarray = field(default_factory=lambda: np.zeros(N_DIRECTIONS))
     traces: np.ndarray = field(default_factory=lambda: np.zeros(N_DIRECTIONS))
+    # The particular actor of each further drive (thirst): its own weights, the same traces.
+    drive_weights: dict[str, np.ndarray] = field(default_factory=dict)
     arcs: dict[int, Arc] = field(default_factory=dict)                # direction -> arc
     position_sum: np.ndarray = field(default_factory=lambda: np.zeros(2))
     visits: int = 0
@@ -71,8 +73,15 @@ class Node:
 class WorldGraphL:
     """The world graph layer."""
 
-    def __init__(self, params: WGParams, n_place_cells: int) -> None:
+    def __init__(self, params: WGParams, n_place_cells: int,
+                 more_drives: tuple[str, ...] = ()) -> None:
+        """``more_drives``: drives besides hunger (e.g. thirst), each with an actor-critic of
+        its own over the same graph: the world graph learns where each resource is
+        [Guazzelli et al. 1998]; hunger's are ``critic``, ``actor`` and ``Node.weights``."""
         self.p = params
+        self.more_drives = tuple(more_drives)
+        self.drive_critic = {d: np.zeros(n_place_cells) for d in self.more_drives}
+        self.drive_actor = {d: np.zeros((N_DIRECTIONS, n_place_cells)) for d in self.more_drives}
         self.nodes: dict[int, Node] = {}
         self.next_id = 0
         self.current: int | None = None
@@ -95,7 +104,8 @@ class WorldGraphL:
             node.traces[:] = 0.0
 
     def _new_node(self) -> Node:
-        node = Node(self.next_id)
+        node = Node(self.next_id,
+                    drive_weights={d: np.zeros(N_DIRECTIONS) for d in self.more_drives})
         self.nodes[node.id] = node
         self.next_id += 1
         return node
@@ -106,6 +116,8 @@ class WorldGraphL:
         for d, pat in b.patterns.items():
             a.patterns.setdefault(d, pat)          # the older node's view wins
         np.maximum(a.weights, b.weights, out=a.weights)
+        for d, w in b.drive_weights.items():
+            np.maximum(a.drive_weights[d], w, out=a.drive_weights[d])
         np.maximum(a.traces, b.traces, out=a.traces)
         a.position_sum += b.position_sum
         a.visits += b.visits
@@ -176,26 +188,38 @@ class WorldGraphL:
         return sum(len(n.arcs) for n in self.nodes.values())
 
     # --- learning ---------------------------------------------------------------------------
-    def reinforce(self, reinforcement: float, pcl: np.ndarray) -> float:
-        """General critic/actor over place cells, then the particular node actors."""
-        p = self.p
-        x = pcl / max(float(pcl.sum()), 1e-12)
+    def reinforce(self, reinforcement: float, pcl: np.ndarray,
+                  more: dict[str, float] | None = None) -> float:
+        """General critic/actor over place cells, then the particular node actors; ``more``:
+        the reinforcement of each further drive, learnt by its own actor-critic. Returns
+        hunger's TD error."""
         if self._prev_x is None:
             self.last_delta = 0.0
             return 0.0
-        future = 0.0 if reinforcement < 0 else p.gamma * float(self.critic @ x)
-        delta = reinforcement + future - float(self.critic @ self._prev_x)
+        x = pcl / max(float(pcl.sum()), 1e-12)
+        delta = self._learn(reinforcement, x, self.critic, self.actor, None)
+        for d, r in (more or {}).items():
+            self._learn(r, x, self.drive_critic[d], self.drive_actor[d], d)
+        for node in self.nodes.values():
+            node.traces *= self.p.trace_decay
+        self.last_delta = float(delta)
+        return float(delta)
+
+    def _learn(self, reinforcement: float, x: np.ndarray, critic: np.ndarray,
+               actor: np.ndarray, drive: str | None) -> float:
+        p = self.p
+        future = 0.0 if reinforcement < 0 else p.gamma * float(critic @ x)
+        delta = reinforcement + future - float(critic @ self._prev_x)
         # Normalised steps: over place-cell input (sum 1) a plain step moves the prediction by
         # rate * |x|^2 (about 0.013 rate), which left the critic inert; this moves it by rate.
         norm = max(float(self._prev_x @ self._prev_x), 1e-12) if p.normalised else 1.0
-        self.critic += p.critic_rate * delta * self._prev_x / norm
+        critic += p.critic_rate * delta * self._prev_x / norm
         if self._prev_dir is not None:
-            self.actor[self._prev_dir] += p.actor_rate * delta * self._prev_x / norm
+            actor[self._prev_dir] += p.actor_rate * delta * self._prev_x / norm
         for node in self.nodes.values():
-            node.weights += p.node_rate * delta * node.traces
-            np.clip(node.weights, -p.weight_limit, p.weight_limit, out=node.weights)
-            node.traces *= p.trace_decay
-        self.last_delta = float(delta)
+            w = node.weights if drive is None else node.drive_weights[drive]
+            w += p.node_rate * delta * node.traces
+            np.clip(w, -p.weight_limit, p.weight_limit, out=w)
         return float(delta)
 
     def mark(self, direction: int, pcl: np.ndarray) -> None:
@@ -206,28 +230,48 @@ class WorldGraphL:
         self._prev_dir = direction
         self.steps_since_node += 1
 
-    def _lookahead(self, node_id: int, depth: int) -> float:
+    @staticmethod
+    def _weights(node: Node, drive: str | None) -> np.ndarray:
+        return node.weights if drive is None else node.drive_weights[drive]
+
+    def _lookahead(self, node_id: int, depth: int, drive: str | None = None) -> float:
         node = self.nodes[node_id]
-        best = float(node.weights.max())
+        best = float(self._weights(node, drive).max())
         if depth <= 0:
             return best
         for d, arc in node.arcs.items():
-            best = max(best, self._arc_expectation(node, d, arc, depth - 1))
+            best = max(best, self._arc_expectation(node, d, arc, depth - 1, drive))
         return best
 
-    def _arc_expectation(self, node: Node, d: int, arc: Arc, depth: int) -> float:
-        ahead = self._lookahead(arc.target, depth) if arc.target in self.nodes else 0.0
-        return (float(node.weights[d]) + self.p.path_discount * max(ahead, 0.0)) / arc.steps
+    def _arc_expectation(self, node: Node, d: int, arc: Arc, depth: int,
+                         drive: str | None = None) -> float:
+        ahead = self._lookahead(arc.target, depth, drive) if arc.target in self.nodes else 0.0
+        return (float(self._weights(node, drive)[d]) + self.p.path_discount * max(ahead, 0.0)) \
+            / arc.steps
 
-    def expectations(self, pcl: np.ndarray) -> np.ndarray:
-        """Expected future reward of moving in each absolute direction from the current node."""
-        ex = np.zeros(N_DIRECTIONS)
-        if self.current is None:
-            return ex
+    def _drive_expectations(self, x: np.ndarray, drive: str | None) -> np.ndarray:
         node = self.nodes[self.current]
-        ex[:] = node.weights
+        ex = self._weights(node, drive).copy()
         for d, arc in node.arcs.items():
-            arc.expectation = self._arc_expectation(node, d, arc, self.p.path_depth - 1)
-            ex[d] = arc.expectation
+            value = self._arc_expectation(node, d, arc, self.p.path_depth - 1, drive)
+            if drive is None:
+                arc.expectation = value
+            ex[d] = value
+        actor = self.actor if drive is None else self.drive_actor[drive]
+        return ex + actor @ x
+
+    def expectations(self, pcl: np.ndarray,
+                     drive_weights: dict[str, float] | None = None) -> np.ndarray:
+        """Expected future reward of moving in each absolute direction from the current node:
+        hunger's, plus each further drive's times its weight in ``drive_weights`` (hunger's
+        weight there scales hunger's; absent: 1)."""
+        if self.current is None:
+            return np.zeros(N_DIRECTIONS)
         x = pcl / max(float(pcl.sum()), 1e-12)
-        return ex + self.actor @ x
+        ex = self._drive_expectations(x, None)
+        if not drive_weights:
+            return ex
+        ex = ex * drive_weights.get("hunger", 1.0)
+        for d in self.more_drives:
+            ex = ex + drive_weights.get(d, 0.0) * self._drive_expectations(x, d)
+        return ex

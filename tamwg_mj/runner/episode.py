@@ -19,9 +19,9 @@ from tamwg_mj.errors import TrialStopped
 from tamwg_mj.model.agent import Decision
 from tamwg_mj.worlds.base import Sensed, TrialWorld
 
-# A trial's outcomes: the world's ("food", "arm_end"), the trial's limits ("timeout",
+# A trial's outcomes: the world's ("food", "water", "arm_end"), the trial's limits ("timeout",
 # "wall_limit") and the world's own limits ("step_limit", "unstable": TrialStopped).
-ENDED = ("food", "arm_end")          # the task's ends: terminal, not truncated
+ENDED = ("food", "water", "arm_end")  # the task's ends: terminal, not truncated
 
 
 def perceives_dead_end(percept: Percept, depth: float) -> bool:
@@ -45,6 +45,11 @@ class TrialEpisode:
         self.pose = maze.place_pose(start)
         self.food_arm = phase.probe_food if probe else phase.food
         self.food = None if self.food_arm == "none" else self.food_arm
+        self.water_arm = "none" if probe else phase.water
+        self.water = None if self.water_arm == "none" else self.water_arm
+        # Deprivation before the trial (Hirsh's sessions); a probe keeps its phase's.
+        self.drive = phase.drive
+        self.drive_levels = phase.drive_levels()
         self.depth = opening_depth(self.layout.corridor_width)
         self.start_arm = self.layout.arm_at(self.pose[0], self.pose[1])
         self.arms: list[str] = []
@@ -68,10 +73,14 @@ class TrialEpisode:
         return self.outcome is not None
 
     def begin(self) -> Sensed:
-        """Put the rat and the food in place, and sense at the start."""
+        """Put the rat, the food and the water in place, and sense at the start."""
         self.wall0 = time.perf_counter()
         food_xy = None if self.food is None else self.maze.food_xy(self.food)
-        self.world.start_trial(food_xy=food_xy, start_pose=self.pose, trial=self.trial)
+        if self.water is None:       # worlds without water keep their two-argument call
+            self.world.start_trial(food_xy=food_xy, start_pose=self.pose, trial=self.trial)
+        else:
+            self.world.start_trial(food_xy=food_xy, start_pose=self.pose, trial=self.trial,
+                                   water_xy=self.maze.food_xy(self.water))
         return self._sense()
 
     def _sense(self) -> Sensed:
@@ -95,6 +104,8 @@ class TrialEpisode:
             self.arms.append(arm)
         if sensed.food_eaten:
             self.outcome = "food"
+        elif sensed.water_drunk:
+            self.outcome = "water"
         elif self.decisions > 1 and not look_again and self.trial_cfg.end_at == "dead_end" \
                 and perceives_dead_end(sensed.percept, self.depth):
             self.outcome = "arm_end"
@@ -107,6 +118,8 @@ class TrialEpisode:
             self.outcome = "wall_limit"
         if self.outcome == "food" and self.food is not None:
             self.end_place = self.food
+        if self.outcome == "water" and self.water is not None:
+            self.end_place = self.water
         return self.over
 
     def act(self, decision: Decision) -> Sensed:
@@ -127,7 +140,7 @@ class TrialEpisode:
 
     @property
     def terminal(self) -> bool:
-        """Over by the task (food, a dead end), not cut short by a limit."""
+        """Over by the task (food, water, a dead end), not cut short by a limit."""
         return self.outcome in ENDED
 
     @property

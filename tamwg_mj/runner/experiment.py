@@ -51,7 +51,8 @@ def make_world(cfg: RunConfig, maze: MazeConfig | None = None) -> TrialWorld:
     maze = cfg.maze if maze is None else maze
     if cfg.world == "kinematic":
         from tamwg_mj.worlds.kinematic import KinematicWorld
-        return KinematicWorld(maze, cfg.robot.reach_radius, cfg.robot.body_radius)
+        return KinematicWorld(maze, cfg.robot.reach_radius, cfg.robot.body_radius,
+                              cfg.perception.look_for_food)
     from tamwg_mj.worlds.physics import PhysicsWorld
     return PhysicsWorld(cfg, maze)
 

@@ -19,7 +19,7 @@ VERSIONED = ("tamwg-mj", "numpy", "numba", "mujoco", "dm-control", "opencv-pytho
              "rerun-sdk")
 
 
-OUTCOMES = ("food", "arm_end", "timeout", "wall_limit", "step_limit", "unstable")
+OUTCOMES = ("food", "water", "arm_end", "timeout", "wall_limit", "step_limit", "unstable")
 
 
 def trials_to_criterion(correct: list[bool], run: int = CRITERION_RUN) -> int | None:

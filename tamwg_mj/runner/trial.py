@@ -46,6 +46,8 @@ class TrialRecord:
     probe: bool = False     # a probe trial: scored apart from the phase
     maze: str = MAIN        # the maze it ran in: "main" ([maze]) or a [mazes.NAME] table
     arm_angle_deg: int | None = None  # the choice's direction, clockwise from the start heading
+    water_arm: str = "none"  # the arm end holding water, or "none"
+    drive: str = ""          # the drive the rat was deprived of ("hunger", "thirst"), or ""
 
 
 # A hook the recorder uses: called after every model step with (sensed, decision, agent).
@@ -72,12 +74,13 @@ def run_trial(world: TrialWorld, agent: TamWgAgent, maze: MazeConfig, phase: Pha
     return its record; a probe has the phase's probe food (none by default) and is marked so."""
     episode = TrialEpisode(world, maze, phase, trial_cfg, trial=trial, start=start,
                            probe=probe, maze_name=maze_name)
-    agent.reset_trial(episode.start_xy)
+    agent.reset_trial(episode.start_xy, episode.drive_levels)
     try:
         sensed = episode.begin()
         while True:
             decision = agent.step(sensed.percept, sensed.odometry,
-                                  FoodSignal(eaten=sensed.food_eaten))
+                                  FoodSignal(eaten=sensed.food_eaten,
+                                             drank=sensed.water_drunk))
             if on_step is not None:
                 on_step(sensed, decision, agent)
             if episode.conclude(look_again=decision.look_again):
@@ -96,7 +99,8 @@ def trial_record(episode: TrialEpisode, agent: TamWgAgent, phase_trial: int) -> 
     arms = list(episode.arms)
     return TrialRecord(
         phase=episode.phase.name, phase_trial=phase_trial, trial=episode.trial,
-        food_arm=episode.food_arm, choice=episode.choice, rewarded=episode.outcome == "food",
+        food_arm=episode.food_arm, choice=episode.choice,
+        rewarded=episode.outcome in ("food", "water"),
         outcome=episode.outcome or "timeout", decisions=episode.decisions,
         sim_time_s=episode.sim_time_s, wall_time_s=episode.wall_time_s,
         path_length_m=round(episode.path_m, 6),
@@ -105,12 +109,19 @@ def trial_record(episode: TrialEpisode, agent: TamWgAgent, phase_trial: int) -> 
         merges=nodes.merges if nodes else 0, blocked_moves=episode.blocked,
         start=episode.start, end_place=episode.end_place, arms=arms, probe=episode.probe,
         maze=episode.maze_name,
-        arm_angle_deg=arm_angle(episode.layout, arms[0] if arms else None, episode.pose[2]))
+        arm_angle_deg=arm_angle(episode.layout, arms[0] if arms else None, episode.pose[2]),
+        water_arm=episode.water_arm, drive=episode.drive)
+
+
+def goal_arm(record: TrialRecord) -> str:
+    """The arm a trial is scored by: the water's when the rat was thirsty, else the food's."""
+    return record.water_arm if record.drive == "thirst" else record.food_arm
 
 
 def is_correct(record: TrialRecord) -> bool | None:
-    """Did the rat choose the arm with food? None when there is no food, and on a probe
-    (scored apart from its phase)."""
-    if record.food_arm == "none" or record.probe:
+    """Did the rat choose the arm of what it was deprived of (the food, unless thirsty)?
+    None when there is no such arm, and on a probe (scored apart from its phase)."""
+    goal = goal_arm(record)
+    if goal == "none" or record.probe:
         return None
-    return record.choice == record.food_arm
+    return record.choice == goal

@@ -14,7 +14,7 @@ import numpy as np
 from tamwg_mj.sim._mujoco import mujoco  # noqa: F401  (before dm_control, which imports it)
 from dm_control import mjcf  # noqa: E402
 
-from perception.colour import COLOURS, FOOD_COLOUR  # noqa: E402
+from perception.colour import COLOURS, FOOD_COLOUR, WATER_COLOUR  # noqa: E402
 from tamwg_mj.config.maze import MazeConfig  # noqa: E402
 from tamwg_mj.config.robot import RobotConfig  # noqa: E402
 from tamwg_mj.sim import names  # noqa: E402
@@ -27,6 +27,7 @@ ROBOT_GREY = 0.25
 ROBOT_GEOM_GROUP = 2
 # Where the food waits while absent: far outside the maze, out of every camera's view.
 FOOD_PARKED = (0.0, 0.0, -5.0)
+WATER_PARKED = (0.0, 0.0, -10.0)
 
 
 def _r(values, nd: int = 6) -> list[float]:
@@ -124,12 +125,17 @@ def _add_world(root: mjcf.RootElement, maze: MazeConfig) -> None:
     # Food: a mocap body moved at run time. Not a collider (contype/conaffinity 0); its
     # material alpha is 0 so rangefinders skip it (they ignore invisible geoms) and the World
     # sets the alpha to 1 only while it renders.
-    asset.add("material", name=names.FOOD_MATERIAL, rgba=_r([*COLOURS[FOOD_COLOUR], 0]),
-              emission=1, specular=0, shininess=0)
-    food = world.add("body", name=names.FOOD_BODY, mocap=True, pos=list(FOOD_PARKED))
-    food.add("geom", name=names.FOOD_GEOM, type="cylinder", material=names.FOOD_MATERIAL,
-             size=_r([maze.food_radius, maze.food_height / 2]), pos=_r([0, 0, maze.food_height / 2]),
-             contype=0, conaffinity=0)
+    # Water (the thirst drive's resource) likewise, in its own colour and the food's size.
+    for body, geom, mat, colour, parked in (
+            (names.FOOD_BODY, names.FOOD_GEOM, names.FOOD_MATERIAL, FOOD_COLOUR, FOOD_PARKED),
+            (names.WATER_BODY, names.WATER_GEOM, names.WATER_MATERIAL, WATER_COLOUR,
+             WATER_PARKED)):
+        asset.add("material", name=mat, rgba=_r([*COLOURS[colour], 0]),
+                  emission=1, specular=0, shininess=0)
+        item = world.add("body", name=body, mocap=True, pos=list(parked))
+        item.add("geom", name=geom, type="cylinder", material=mat,
+                 size=_r([maze.food_radius, maze.food_height / 2]),
+                 pos=_r([0, 0, maze.food_height / 2]), contype=0, conaffinity=0)
     x0, x1, y0, y1 = maze.layout_maze.bounds
     cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
     world.add("camera", name=names.OVERVIEW_CAMERA,

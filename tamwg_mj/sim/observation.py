@@ -32,6 +32,8 @@ class Observation:
     food_in_reach: bool
     food_eaten: bool
     images: Mapping[str, np.ndarray] = field(default_factory=dict)
+    water_in_reach: bool = False
+    water_drunk: bool = False
 
     def range_toward(self, bearing_deg: float = 0.0, cone_deg: float = 10.0) -> float:
         """Shortest valid range within ``cone_deg`` of ``bearing_deg`` (inf when none)."""

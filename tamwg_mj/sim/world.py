@@ -24,7 +24,8 @@ from tamwg_mj.sim import names
 from tamwg_mj.sim._mujoco import mujoco
 from tamwg_mj.sim.assets import read_default_xml
 from tamwg_mj.sim.cameras import CameraInfo, camera_infos, range_ray_bearings_deg
-from tamwg_mj.sim.mjcf_builder import FOOD_PARKED, ROBOT_GEOM_GROUP, build_xml
+from tamwg_mj.sim.mjcf_builder import FOOD_PARKED, ROBOT_GEOM_GROUP, WATER_PARKED, build_xml
+from tamwg_mj.sim.resources import Resource
 from tamwg_mj.sim.observation import MotionObservation, Observation, Pose
 
 EGL_HELP = ("offscreen rendering failed (MUJOCO_GL={gl}: {exc}); install the EGL/Mesa "
@@ -88,8 +89,8 @@ class World:
         self._range_order = np.argsort(bearings, kind="stable")
         self._range_angles = bearings[self._range_order]
         self._range_angles.setflags(write=False)
-        self._food_mocap = int(m.body_mocapid[m.body(names.FOOD_BODY).id])
-        self._food_mat = m.material(names.FOOD_MATERIAL).id
+        self._food = Resource(m, names.FOOD_BODY, names.FOOD_MATERIAL, FOOD_PARKED)
+        self._water = Resource(m, names.WATER_BODY, names.WATER_MATERIAL, WATER_PARKED)
         self._dt = float(m.opt.timestep)
         self._substeps = self.robot.substeps
         self._gyro_sigma = math.radians(self.robot.gyro_noise_dps)
@@ -104,9 +105,8 @@ class World:
         r = self.robot
         self._gyro_bias = math.radians(r.gyro_bias_dps) * float(self.rng.standard_normal())
         self._odo_radius = r.wheel_radius * (1 + r.wheel_radius_error * self.rng.standard_normal(2))
-        self._food_xy: tuple[float, float] | None = None
-        self._food_eaten = False
-        self.data.mocap_pos[self._food_mocap] = FOOD_PARKED
+        self._food.place(self.data, None)
+        self._water.place(self.data, None)
         self.place(start_pose or self.maze.start_pose)
         return self.observe()
 
@@ -137,22 +137,27 @@ class World:
 
     def set_food(self, xy: tuple[float, float] | None) -> None:
         """Put the food at ``xy`` (or remove it with None)."""
-        self._food_eaten = False
-        if xy is None:
-            self._food_xy = None
-            self.data.mocap_pos[self._food_mocap] = FOOD_PARKED
-        else:
-            self._food_xy = (float(xy[0]), float(xy[1]))
-            self.data.mocap_pos[self._food_mocap] = (*self._food_xy, 0.0)
+        self._food.place(self.data, xy)
+        mujoco.mj_kinematics(self.model, self.data)
+
+    def set_water(self, xy: tuple[float, float] | None) -> None:
+        """Put the water at ``xy`` (or remove it with None)."""
+        self._water.place(self.data, xy)
         mujoco.mj_kinematics(self.model, self.data)
 
     def eat(self) -> bool:
         """Eat the food if it is within reach: it disappears. True when something was eaten."""
-        if self._food_xy is None or not self._in_reach():
+        return self._take(self._food)
+
+    def drink(self) -> bool:
+        """Drink the water if it is within reach: it disappears. True when the robot drank."""
+        return self._take(self._water)
+
+    def _take(self, item: Resource) -> bool:
+        x, y, _ = self.true_pose
+        if not item.in_reach(x, y, self.robot.reach_radius):
             return False
-        self._food_xy = None
-        self._food_eaten = True
-        self.data.mocap_pos[self._food_mocap] = FOOD_PARKED
+        item.take(self.data)
         mujoco.mj_kinematics(self.model, self.data)
         return True
 
@@ -264,13 +269,15 @@ class World:
 
     @property
     def food_xy(self) -> tuple[float, float] | None:
-        return self._food_xy
+        return self._food.xy
 
-    def _in_reach(self, pose: Pose | None = None) -> bool:
-        if self._food_xy is None:
-            return False
+    @property
+    def water_xy(self) -> tuple[float, float] | None:
+        return self._water.xy
+
+    def _in_reach(self, pose: Pose | None = None, item: Resource | None = None) -> bool:
         x, y, _ = self.true_pose if pose is None else pose
-        return math.hypot(x - self._food_xy[0], y - self._food_xy[1]) <= self.robot.reach_radius
+        return (item or self._food).in_reach(x, y, self.robot.reach_radius)
 
     def _sense(self) -> None:
         """Run the sensor stage (rangefinders) for the current state."""
@@ -308,7 +315,8 @@ class World:
             range_angles_deg=angles, odom_pose=(ox, oy, wrap_deg(math.degrees(oth))),
             true_pose=pose, yaw_rate_dps=math.degrees(self._gyro_last),
             wheel_angles_rad=self._enc_prev, food_in_reach=self._in_reach(pose),
-            food_eaten=self._food_eaten, images=self.render() if render else {})
+            food_eaten=self._food.taken, images=self.render() if render else {},
+            water_in_reach=self._in_reach(pose, self._water), water_drunk=self._water.taken)
 
     # --- rendering -------------------------------------------------------------------------
     def _renderer(self, width: int, height: int) -> mujoco.Renderer:
@@ -323,12 +331,14 @@ class World:
 
     def _draw(self, camera: str, width: int, height: int, option: mujoco.MjvOption) -> np.ndarray:
         renderer = self._renderer(width, height)
-        # The food's material is invisible (alpha 0) so the rangefinders skip it; show it here.
-        self.model.mat_rgba[self._food_mat, 3] = 1.0 if self._food_xy is not None else 0.0
+        # Food and water are invisible (alpha 0) so the rangefinders skip them; show them here.
+        for item in (self._food, self._water):
+            item.show(self.model, True)
         try:
             renderer.update_scene(self.data, camera=camera, scene_option=option)
         finally:
-            self.model.mat_rgba[self._food_mat, 3] = 0.0
+            for item in (self._food, self._water):
+                item.show(self.model, False)
         return renderer.render()
 
     def render(self) -> dict[str, np.ndarray]:

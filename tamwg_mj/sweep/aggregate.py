@@ -18,6 +18,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from tamwg_mj.config.run import PhaseConfig
+from tamwg_mj.sweep.drives import aggregate_drives
 from tamwg_mj.sweep.probes import aggregate_probes, seed_probes
 from tamwg_mj.sweep.stats import (POOLED_METHOD, T_METHOD, WILSON_METHOD, pooled_wilson,
                                   t_interval, wilson_interval)
@@ -147,7 +148,7 @@ def _seed_rate(values: Sequence[float | None]) -> dict[str, Any]:
 def _phase_count(result: SeedResult, phase: PhaseConfig) -> tuple[int, int] | None:
     """The phase's regular trials choosing its food arm, as its correct_rate counts them."""
     trials = _phase(result, phase.name)
-    return _count(trials, phase.food)
+    return _count(trials, phase.goal)
 
 
 def _curve(results: Sequence[SeedResult], phase: str | None, food_arm: str | None,
@@ -214,10 +215,10 @@ def aggregate(results: Sequence[SeedResult], phases: Sequence[PhaseConfig], worl
                                                               []))
     out["testing_criterion"] = quartiles(col.get("testing_trials_to_criterion", []))
     out["phase_correct_rate"] = {p.name: _pooled_stat([_phase_count(r, p) for r in results])
-                                 for p in phases if p.food != "none"}
+                                 for p in phases if p.goal != "none"}
     out["trials_to_criterion"] = {
         p.name: [r.summary["phases"][p.name]["trials_to_criterion"] for r in results]
-        for p in phases if p.food != "none"}
+        for p in phases if p.goal != "none"}
     out["curves"] = {
         "method": WILSON_METHOD,
         "training": _curve(results, roles.training, roles.trained_arm, roles.trained_arm),
@@ -228,6 +229,9 @@ def aggregate(results: Sequence[SeedResult], phases: Sequence[PhaseConfig], worl
     probes = aggregate_probes([seed_probes(r.trials) for r in results])
     if probes:
         out["probes"] = probes
+    drives = aggregate_drives([r.trials for r in results], phases)
+    if drives:
+        out["drives"] = drives
     out["definitions"] = {
         "intervals": "ci95 is a 95% interval. A fraction of trials (training_last5_correct, "
                      "testing_first3_trained, testing_21_30_correct, testing_31_40_correct, "
@@ -266,5 +270,8 @@ def aggregate(results: Sequence[SeedResult], phases: Sequence[PhaseConfig], worl
                   "counts as neither",
         "choices": "per phase: its trial numbers, which are probes, and each seed's choice "
                    "on each (in the order of seeds; null where the seed had no such trial)",
+        "drives": "sessions with a drive set (Hirsh): per session, the pooled share of trials "
+                  "choosing the arm of what the rat was deprived of (water when thirsty, "
+                  "else food); per drive, the same over its last sessions",
     }
     return out

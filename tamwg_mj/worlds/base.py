@@ -30,6 +30,8 @@ class Sensed:
     # x, y (m), heading (deg); for logging only. None when the world moves in one step
     # (kinematic: a turn in place, then a straight line).
     path: np.ndarray | None = None
+    water_drunk: bool = False                # the water was drunk at this step
+    water_xy: tuple[float, float] | None = None  # where the water is (logging only)
 
 
 @dataclass(frozen=True)
@@ -45,13 +47,14 @@ class TrialWorld(Protocol):
     """A world the runner can put the rat in, sense and act through."""
 
     def start_trial(self, *, food_xy: tuple[float, float] | None,
-                    start_pose: tuple[float, float, float], trial: int) -> None:
-        """Put the rat at the start (as the experimenter does) and the food at ``food_xy``
-        (None: no food); ``trial`` (1-based over the run) seeds the trial's sensor noise, so a
+                    start_pose: tuple[float, float, float], trial: int,
+                    water_xy: tuple[float, float] | None = None) -> None:
+        """Put the rat at the start (as the experimenter does), the food at ``food_xy`` and
+        the water at ``water_xy`` (None: none); ``trial`` (1-based over the run) seeds the trial's sensor noise, so a
         resumed run draws the same."""
 
     def sense(self) -> Sensed:
-        """Sense at the current pose; eats the food when it is within reach."""
+        """Sense at the current pose; eats the food (drinks the water) within reach."""
 
     def act(self, decision: Decision) -> ActResult:
         """Carry out a decision: turn to its heading, then move its displacement."""

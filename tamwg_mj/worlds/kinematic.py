@@ -52,32 +52,48 @@ class KinematicWorld:
     """Discrete steps in the exact maze geometry."""
 
     def __init__(self, maze: MazeConfig, reach_radius: float,
-                 body_radius: float = ROBOT_RADIUS) -> None:
+                 body_radius: float = ROBOT_RADIUS, look_for_food: bool = True) -> None:
+        """``look_for_food`` false: food and water are never seen, only found on reaching
+        them (as perception.look_for_food turns the robot's detector off)."""
         self.maze = maze
+        self.look_for_food = look_for_food
         self.reach_radius = reach_radius
         self.body_radius = body_radius
         self.segments = maze.layout_maze.walls
         self.pose = tuple(maze.start_pose)
         self.food: tuple[float, float] | None = None
+        self.water: tuple[float, float] | None = None
         self.sim_time = 0.0
         self._scenes, self._food, self._free = Memo(), Memo(), Memo()
 
     def start_trial(self, *, food_xy: tuple[float, float] | None,
-                    start_pose: tuple[float, float, float], trial: int = 1) -> None:
+                    start_pose: tuple[float, float, float], trial: int = 1,
+                    water_xy: tuple[float, float] | None = None) -> None:
         self.pose = tuple(float(v) for v in start_pose)
         self.food = None if food_xy is None else (float(food_xy[0]), float(food_xy[1]))
+        self.water = None if water_xy is None else (float(water_xy[0]), float(water_xy[1]))
+
+    def _reached(self, item: tuple[float, float] | None) -> bool:
+        x, y, _ = self.pose
+        return item is not None and math.hypot(item[0] - x, item[1] - y) <= self.reach_radius
+
+    def _sighting(self, item: tuple[float, float] | None):
+        if not self.look_for_food or item is None:
+            return None
+        pose = self.pose
+        return self._food.get((pose, item), lambda: ideal_food(self.maze, pose, item,
+                                                                self.segments))
 
     def sense(self) -> Sensed:
-        eaten = False
-        x, y, _ = self.pose
-        if self.food is not None and math.hypot(self.food[0] - x, self.food[1] - y) <= \
-                self.reach_radius:
-            self.food, eaten = None, True
-        pose, food = self.pose, self.food
-        sighting = self._food.get((pose, food), lambda: ideal_food(self.maze, pose, food,
-                                                                    self.segments))
-        percept = replace(self.scene(pose), food=sighting)
-        return Sensed(percept, self.pose, self.pose, eaten, self.sim_time, food_xy=self.food)
+        eaten, drunk = self._reached(self.food), self._reached(self.water)
+        if eaten:
+            self.food = None
+        if drunk:
+            self.water = None
+        percept = replace(self.scene(self.pose), food=self._sighting(self.food),
+                          water=self._sighting(self.water))
+        return Sensed(percept, self.pose, self.pose, eaten, self.sim_time, food_xy=self.food,
+                      water_drunk=drunk, water_xy=self.water)
 
     def scene(self, pose: tuple[float, float, float]) -> Percept:
         """The percept but the food at ``pose`` (memoised: exact poses recur)."""

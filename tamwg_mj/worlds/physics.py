@@ -33,12 +33,14 @@ class StageTimer:
         self.seconds[stage] = self.seconds.get(stage, 0.0) + seconds
 
 
-def scene_spec(maze: MazeConfig, robot: RobotConfig) -> SceneSpec:
-    """What the robot's detectors measure against: post and food sizes, its own width and
-    the directions of the maze's walls."""
+def scene_spec(maze: MazeConfig, robot: RobotConfig, water: bool = False) -> SceneSpec:
+    """What the robot's detectors measure against: post and food sizes (and the water's,
+    the food's size, when ``water``: a rat with a thirst drive looks for it), its own width
+    and the directions of the maze's walls."""
     cam_h = robot.camera_height_m
     posts = {p.colour: CylinderSpec(p.radius, p.height, cam_h) for p in maze.posts}
-    return SceneSpec(posts, CylinderSpec(maze.food_radius, maze.food_height, cam_h),
+    food = CylinderSpec(maze.food_radius, maze.food_height, cam_h)
+    return SceneSpec(posts, food, food if water else None,
                      half_width=robot.body_radius,
                      wall_dirs_deg=maze.layout_maze.wall_directions_deg,
                      opening_depth=opening_depth(maze.corridor_width))
@@ -61,15 +63,17 @@ class PhysicsWorld:
         self.fault_rng = np.random.default_rng(np.random.SeedSequence([cfg.seed, 0, 0xFA]))
         self.slip = OdometrySlip(cfg.faults.wheel_slip)
         self.timer = StageTimer()
-        self.scene = scene_spec(maze, cfg.robot)
+        self.scene = scene_spec(maze, cfg.robot, water=cfg.model.has_thirst)
 
     def start_trial(self, *, food_xy: tuple[float, float] | None,
-                    start_pose: tuple[float, float, float], trial: int) -> None:
+                    start_pose: tuple[float, float, float], trial: int,
+                    water_xy: tuple[float, float] | None = None) -> None:
         # Each trial's sensor noise comes from (seed, trial): a resumed run draws the same.
         seed = int(np.random.SeedSequence([self.cfg.seed, trial]).generate_state(1)[0])
         self.world.reset(seed=seed, start_pose=start_pose)
         self._path.clear()
         self.world.set_food(food_xy)
+        self.world.set_water(water_xy)
         self.fault_rng = np.random.default_rng(np.random.SeedSequence([self.cfg.seed, trial, 0xFA]))
         self.slip.reset()
         t = self.cfg.trial
@@ -88,6 +92,7 @@ class PhysicsWorld:
         t1 = time.perf_counter()
         self.timer.add("render" if render else "physics", t1 - t0)
         eaten = self.world.eat() if obs.food_in_reach else False
+        drunk = self.world.drink() if obs.water_in_reach else False
         faults = self.cfg.faults
         images = faulty_images(obs.images, faults, self.fault_rng) if render else None
         ranges = faulty_ranges(obs.ranges, faults, self.fault_rng) if faults.any else obs.ranges
@@ -113,7 +118,7 @@ class PhysicsWorld:
         self._path.clear()
         return Sensed(percept, odom, obs.true_pose, eaten, obs.sim_time_s,
                       images=images or None, food_xy=self.world.food_xy, ranges=ranges,
-                      path=path)
+                      path=path, water_drunk=drunk, water_xy=self.world.water_xy)
 
     def _wall_compass(self, ranges: np.ndarray, angles: np.ndarray, heading_deg: float) -> float:
         """The correction (deg) the walls' directions in the scan give a believed heading, 0
