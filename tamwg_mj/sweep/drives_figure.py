@@ -15,10 +15,9 @@ MARKERS = {"hunger": ("o", FOOD, "hungry: food arm"), "thirst": ("s", TRAINED,
 
 def drive_sessions(agg: dict[str, Any], stem: Path) -> list[Path]:
     sessions = agg["drives"]["sessions"]
-    title = (f"Runs to what the rat lacks ({agg['world']} world, {len(agg['seeds'])} seeds; "
-             "bars: 95% intervals)")
+    title = f"Hungry and thirsty sessions ({agg['world']}, {len(agg['seeds'])} seeds; 95% CI)"
     with plt.rc_context(STYLE):
-        fig = figure(COLUMN_IN, 2.3, layout="constrained")
+        fig = figure(COLUMN_IN, 2.6, layout="constrained")
         ax = fig.subplots()
         for drive, (marker, colour, label) in MARKERS.items():
             pts = [(k, s["goal_rate"]) for k, s in enumerate(sessions, 1)
@@ -36,6 +35,7 @@ def drive_sessions(agg: dict[str, Any], stem: Path) -> list[Path]:
         ax.set_xticks(range(1, len(sessions) + 1))
         ax.set_xlabel("session")
         ax.set_ylabel("trials to the arm of\nthe deprived drive")
-        ax.legend(loc="lower right", fontsize=6)
+        fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncol=2,
+                   fontsize=6)
         fig.suptitle(title, x=0.02, ha="left", fontsize=7)
         return save(fig, stem, title)
