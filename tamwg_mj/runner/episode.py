@@ -20,9 +20,9 @@ from tamwg_mj.model.agent import Decision
 from tamwg_mj.runner.routes import PlaceLog, first_route, route_after_block
 from tamwg_mj.worlds.base import Sensed, TrialWorld
 
-# A trial's outcomes: the world's ("food", "arm_end"), the trial's limits ("timeout",
+# A trial's outcomes: the world's ("food", "water", "arm_end"), the trial's limits ("timeout",
 # "wall_limit") and the world's own limits ("step_limit", "unstable": TrialStopped).
-ENDED = ("food", "arm_end")          # the task's ends: terminal, not truncated
+ENDED = ("food", "water", "arm_end")  # the task's ends: terminal, not truncated
 
 
 def perceives_dead_end(percept: Percept, depth: float) -> bool:
@@ -46,6 +46,11 @@ class TrialEpisode:
         self.pose = maze.place_pose(start)
         self.food_arm = phase.probe_food if probe else phase.food
         self.food = None if self.food_arm == "none" else self.food_arm
+        self.water_arm = "none" if probe else phase.water
+        self.water = None if self.water_arm == "none" else self.water_arm
+        # Deprivation before the trial (Hirsh's sessions); a probe keeps its phase's.
+        self.drive = phase.drive
+        self.drive_levels = phase.drive_levels()
         self.depth = opening_depth(self.layout.corridor_width)
         self.start_arm = self.layout.arm_at(self.pose[0], self.pose[1])
         self.blocks = tuple(phase.blocks)
@@ -71,11 +76,14 @@ class TrialEpisode:
         return self.outcome is not None
 
     def begin(self) -> Sensed:
-        """Put the rat and the food in place, and sense at the start."""
+        """Put the rat, the food and the water in place, and sense at the start."""
         self.wall0 = time.perf_counter()
         food_xy = None if self.food is None else self.maze.food_xy(self.food)
+        extra: dict = {"blocks": self.blocks}
+        if self.water is not None:      # worlds without water need not take the keyword
+            extra["water_xy"] = self.maze.food_xy(self.water)
         self.world.start_trial(food_xy=food_xy, start_pose=self.pose, trial=self.trial,
-                               blocks=self.blocks)
+                               **extra)
         return self._sense()
 
     def _sense(self) -> Sensed:
@@ -100,6 +108,8 @@ class TrialEpisode:
             self.arms.append(arm)
         if sensed.food_eaten:
             self.outcome = "food"
+        elif sensed.water_drunk:
+            self.outcome = "water"
         elif self.decisions > 1 and not look_again and self.trial_cfg.end_at == "dead_end" \
                 and perceives_dead_end(sensed.percept, self.depth):
             self.outcome = "arm_end"
@@ -112,6 +122,8 @@ class TrialEpisode:
             self.outcome = "wall_limit"
         if self.outcome == "food" and self.food is not None:
             self.end_place = self.food
+        if self.outcome == "water" and self.water is not None:
+            self.end_place = self.water
         return self.over
 
     def act(self, decision: Decision) -> Sensed:
@@ -144,7 +156,7 @@ class TrialEpisode:
 
     @property
     def terminal(self) -> bool:
-        """Over by the task (food, a dead end), not cut short by a limit."""
+        """Over by the task (food, water, a dead end), not cut short by a limit."""
         return self.outcome in ENDED
 
     @property

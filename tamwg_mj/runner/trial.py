@@ -50,6 +50,8 @@ class TrialRecord:
     places: list[str] = field(default_factory=list)  # named places decided at, "block:NAME" where one was met
     route: str = "none"     # the first route taken ([[maze.routes]]), or "none"
     route_after_block: str = "none"  # the first route after the rat first met a block, or "none"
+    water_arm: str = "none"  # the arm end holding water, or "none"
+    drive: str = ""          # the drive the rat was deprived of ("hunger", "thirst"), or ""
 
 
 # A hook the recorder uses: called after every model step with (sensed, decision, agent).
@@ -76,12 +78,13 @@ def run_trial(world: TrialWorld, agent: TamWgAgent, maze: MazeConfig, phase: Pha
     return its record; a probe has the phase's probe food (none by default) and is marked so."""
     episode = TrialEpisode(world, maze, phase, trial_cfg, trial=trial, start=start,
                            probe=probe, maze_name=maze_name)
-    agent.reset_trial(episode.start_xy)
+    agent.reset_trial(episode.start_xy, episode.drive_levels)
     try:
         sensed = episode.begin()
         while True:
             decision = agent.step(sensed.percept, sensed.odometry,
-                                  FoodSignal(eaten=sensed.food_eaten))
+                                  FoodSignal(eaten=sensed.food_eaten,
+                                             drank=sensed.water_drunk))
             if on_step is not None:
                 on_step(sensed, decision, agent)
             if episode.conclude(look_again=decision.look_again):
@@ -101,7 +104,8 @@ def trial_record(episode: TrialEpisode, agent: TamWgAgent, phase_trial: int) -> 
     route, detour = episode.routes
     return TrialRecord(
         phase=episode.phase.name, phase_trial=phase_trial, trial=episode.trial,
-        food_arm=episode.food_arm, choice=episode.choice, rewarded=episode.outcome == "food",
+        food_arm=episode.food_arm, choice=episode.choice,
+        rewarded=episode.outcome in ("food", "water"),
         outcome=episode.outcome or "timeout", decisions=episode.decisions,
         sim_time_s=episode.sim_time_s, wall_time_s=episode.wall_time_s,
         path_length_m=round(episode.path_m, 6),
@@ -112,12 +116,18 @@ def trial_record(episode: TrialEpisode, agent: TamWgAgent, phase_trial: int) -> 
         maze=episode.maze_name,
         arm_angle_deg=arm_angle(episode.layout, arms[0] if arms else None, episode.pose[2]),
         blocks=list(episode.blocks), places=episode.places, route=route,
-        route_after_block=detour)
+        route_after_block=detour, water_arm=episode.water_arm, drive=episode.drive)
+
+
+def goal_arm(record: TrialRecord) -> str:
+    """The arm a trial is scored by: the water's when the rat was thirsty, else the food's."""
+    return record.water_arm if record.drive == "thirst" else record.food_arm
 
 
 def is_correct(record: TrialRecord) -> bool | None:
-    """Did the rat choose the arm with food? None when there is no food, and on a probe
-    (scored apart from its phase)."""
-    if record.food_arm == "none" or record.probe:
+    """Did the rat choose the arm of what it was deprived of (the food, unless thirsty)?
+    None when there is no such arm, and on a probe (scored apart from its phase)."""
+    goal = goal_arm(record)
+    if goal == "none" or record.probe:
         return None
-    return record.choice == record.food_arm
+    return record.choice == goal

@@ -155,6 +155,9 @@ def write_figures(agg: dict[str, Any], maze: Any, out: Path, copy_to: Path | Non
     if agg.get("routes"):
         from tamwg_mj.sweep.route_figure import ROUTES, route_shares
         paths += route_shares([("", agg)], out / ROUTES)
+    if agg.get("drives"):
+        from tamwg_mj.sweep.drives_figure import DRIVES, drive_sessions
+        paths += drive_sessions(agg, out / DRIVES)
     graphs = [(s, read_graph(seed_dir(out, s) / GRAPH_FILE)) for s in agg["seeds"]]
     graphs = [(s, g) for s, g in graphs if g is not None]
     if graphs:
