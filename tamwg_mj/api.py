@@ -136,8 +136,8 @@ class Session:
         plan = nxt.plan
         ep = TrialEpisode(self.worlds.get(plan), plan.maze, nxt.phase, self.cfg.trial,
                           trial=nxt.trial, start=plan.start, probe=plan.probe,
-                          maze_name=plan.maze_name)
-        self.agent.reset_trial(ep.start_xy)
+                          maze_name=plan.maze_name, trained=plan.trained)
+        self.agent.reset_trial(ep.start_xy, probe=ep.probe)
         self._episode, self._next = ep, nxt
         try:
             self._sensed = ep.begin()

@@ -84,6 +84,7 @@ class MazeConfig:
     arm_length: float = 1.5        # junction (radial: platform) edge to an arm's end wall (m)
     junctions: int = 2             # multiple_t: T units in a row
     arms: int = 8                  # radial: 2, 4 or 8 arms along the compass directions
+    closed_arms: tuple[str, ...] = ()  # plus: an arm walled off at the centre, e.g. ["north"]: a T (start: south, else north)
     platform_radius: float = 0.0   # radial: apothem of the octagonal centre (m); 0 = smallest that keeps walls between the arms
     layout: str = ""               # text: rows of '#' (wall), '.' (floor), letters (places)
     place_names: tuple[str, ...] = ()  # text: "L=left" gives letter L the name left

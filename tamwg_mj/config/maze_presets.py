@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 
 from tamwg_mj.errors import ConfigError, require
 from tamwg_mj.maze import Maze, multiple_t, plus_maze, radial_maze, radial_platform, t_maze
+from tamwg_mj.maze.presets import PLUS_ARMS
 from tamwg_mj.maze import text_maze
 
 if TYPE_CHECKING:
@@ -41,7 +42,14 @@ def _t(cfg: "MazeConfig") -> Maze:
 
 def _plus(cfg: "MazeConfig") -> Maze:
     _lengths(cfg, "arm_length")
-    return plus_maze(cfg.corridor_width, cfg.arm_length)
+    for arm in cfg.closed_arms:
+        require(arm in PLUS_ARMS, "closed_arms", f"{arm!r} is no arm of the plus maze: use "
+                f"{', '.join(PLUS_ARMS)}")
+    require(len(set(cfg.closed_arms)) == len(cfg.closed_arms), "closed_arms",
+            f"{list(cfg.closed_arms)} names an arm twice: name each once")
+    require(len(cfg.closed_arms) <= 1, "closed_arms", f"{list(cfg.closed_arms)} closes "
+            f"{len(cfg.closed_arms)} arms; at most one may be closed (a T): keep one")
+    return plus_maze(cfg.corridor_width, cfg.arm_length, cfg.closed_arms)
 
 
 def _multiple_t(cfg: "MazeConfig") -> Maze:
@@ -85,8 +93,8 @@ def _text(cfg: "MazeConfig") -> Maze:
 PRESETS: dict[str, PresetSpec] = {
     "t": PresetSpec(("base_length", "arm_length", "food_left", "food_right"), _t,
                     "a T: base north from the start, arms left (west) and right (east)"),
-    "plus": PresetSpec(("arm_length",), _plus, "a cross: arms north, east, south, west; "
-                       "start south"),
+    "plus": PresetSpec(("arm_length", "closed_arms"), _plus, "a cross: arms north, east, "
+                       "south, west (one may be closed); start south"),
     "multiple_t": PresetSpec(("base_length", "arm_length", "junctions"), _multiple_t,
                              "T units in a row, a dead end (cul<k>) at each, the goal last"),
     "radial": PresetSpec(("arm_length", "arms", "platform_radius"), _radial,

@@ -115,7 +115,8 @@ class TrialEnvCore:
         self.next = dataclasses.replace(nxt, plan=plan, phase=phase)
         self.episode = TrialEpisode(self.worlds.get(plan), plan.maze, phase,
                                     self.cfg.trial, trial=nxt.trial, start=plan.start,
-                                    probe=plan.probe, maze_name=plan.maze_name)
+                                    probe=plan.probe, maze_name=plan.maze_name,
+                                    trained=plan.trained)
         self.last_record = None
         self.reward_terms = {"food": 0.0}
         try:

@@ -40,8 +40,13 @@ def t_maze(corridor_width: float, base_length: float, arm_length: float) -> Maze
     return Maze("t", w, regions, places, links, start="base")
 
 
-def plus_maze(corridor_width: float, arm_length: float) -> Maze:
-    """A cross: four arms (north, east, south, west) from a square junction ("centre")."""
+PLUS_ARMS = ("north", "east", "south", "west")
+
+
+def plus_maze(corridor_width: float, arm_length: float, closed: tuple[str, ...] = ()) -> Maze:
+    """A cross: four arms (north, east, south, west) from a square junction ("centre");
+    ``closed`` arms are walled off at the centre (Packard's T of a cross). The start is the
+    south arm, or the first open one of north, east, west."""
     w, h = corridor_width, corridor_width / 2
     cy = arm_length + h
     e = h + arm_length          # centre to an end wall
@@ -50,13 +55,16 @@ def plus_maze(corridor_width: float, arm_length: float) -> Maze:
     links = []
     for name, (dx, dy) in (("north", (0, 1)), ("east", (1, 0)), ("south", (0, -1)),
                            ("west", (-1, 0))):
+        if name in closed:
+            continue
         a = (dx * h, cy + dy * h)
         b = (dx * e, cy + dy * e)
         regions.append(Region(name, "arm", rectangle(a, b, w)))
         end = (dx * (e - h), cy + dy * (e - h))
         places.append(Place(name, "end", *rp(*end), heading_deg=_heading(-dx, -dy), arm=name))
         links.append(Link("centre", name, name))
-    return Maze("plus", w, tuple(regions), tuple(places), tuple(links), start="south")
+    start = next(a for a in ("south", "north", "east", "west") if a not in closed)
+    return Maze("plus", w, tuple(regions), tuple(places), tuple(links), start=start)
 
 
 def _heading(dx: float, dy: float) -> float:

@@ -93,7 +93,8 @@ class TamWgAgent:
         self.PlaceCellL = fdl("PlaceCellL", 3 * f.units)
         self.WorldGraphL = WorldGraphL(params.wg, f.units)
         self.MotivationalS = MotivationalS(params.action, params.tam, params.wg,
-                                           s.affordance_sigma, self.rng, params.lesion)
+                                           s.affordance_sigma, self.rng, params.lesion,
+                                           params.probe_lesion)
         self.ActionSelectionS = ActionSelectionS(params.action)
         self.trial_step = 0
 
@@ -112,10 +113,12 @@ class TamWgAgent:
         check_compatible(self, meta, folder)
         restore_agent(self, arrays, meta)
 
-    def reset_trial(self, start_xy: tuple[float, float]) -> None:
+    def reset_trial(self, start_xy: tuple[float, float], probe: bool = False) -> None:
         """A new trial: the experimenter puts the rat at ``start_xy`` (m), which anchors its
-        DynamicRL."""
+        DynamicRL. ``probe``: a probe trial, on which ``probe_lesion`` cuts (the model itself
+        is not told: nothing else differs)."""
         self.start_xy = (float(start_xy[0]), float(start_xy[1]))
+        self.MotivationalS.on_probe = bool(probe)
         self.Rat.reset_trial()
         self.AffordanceEvidence.reset_trial()
         self.DynamicRL.reset(self.start_xy)

@@ -42,13 +42,19 @@ class MotivationalS:
     """Builds the input I to action selection."""
 
     def __init__(self, action: ActionParams, tam: TAMParams, wg: WGParams, aff_sigma: float,
-                 rng: np.random.Generator, lesion: str = "none") -> None:
+                 rng: np.random.Generator, lesion: str = "none",
+                 probe_lesion: str = "none") -> None:
         self.a, self.tam, self.wg = action, tam, wg
         self.aff_sigma = aff_sigma
         self.rng = rng
-        # A lesion cuts one learner's term from I, its noise with it; both are still drawn, so
-        # an intact and a lesioned rat of one seed see the same noise elsewhere.
-        self.cut_tam, self.cut_wg = lesion == "tam", lesion == "wg"
+        self.lesion, self.probe_lesion = lesion, probe_lesion
+        self.on_probe = False           # set per trial (TamWgAgent.reset_trial)
+
+    @property
+    def cuts(self) -> frozenset[str]:
+        """The learners cut from I now: the lesion's, and on a probe the probe lesion's."""
+        return frozenset({self.lesion, self.probe_lesion if self.on_probe else "none"}) - \
+            {"none"}
 
     def __call__(self, turns: list[int], heading_index: int, tam_weights: np.ndarray,
                  wg_expectations: np.ndarray, food_bearing: float | None,
@@ -68,9 +74,12 @@ class MotivationalS:
         re_wg = turn_bumps(options, [float(wg_expectations[d]) for d in dirs], self.wg.re_sigma)
         noise_tam = self.rng.uniform(0.0, self.a.noise_tam, N_CELLS)
         noise_wg = self.rng.uniform(0.0, self.a.noise_wg, N_CELLS)
-        if self.cut_tam:
+        # A lesion cuts one learner's term from I, its noise with it; both are still drawn, so
+        # an intact and a lesioned rat of one seed see the same noise elsewhere.
+        cuts = self.cuts
+        if "tam" in cuts:
             re_tam, noise_tam = np.zeros(N_CELLS), np.zeros(N_CELLS)
-        if self.cut_wg:
+        if "wg" in cuts:
             re_wg, noise_wg = np.zeros(N_CELLS), np.zeros(N_CELLS)
         total = af + st + (re_tam + noise_tam) + (re_wg + noise_wg)
         allowed = np.zeros(N_CELLS, dtype=bool)

@@ -211,6 +211,8 @@ class ModelParams:
     # Guazzelli's lesions: "wg" cuts the world graph's RE_WG (and its noise) from action
     # selection (the fornix lesion: TAM alone), "tam" cuts RE_TAM (and its noise).
     lesion: Literal["none", "wg", "tam"] = "none"  # none; wg: TAM alone (fornix lesion, no RE_WG); tam: the world graph alone (no RE_TAM)
+    # Packard & McGaugh's lidocaine at test: the same cut, on probe trials only.
+    probe_lesion: Literal["none", "wg", "tam"] = "none"  # the cut of lesion, on probe trials only (training intact): none; wg: no RE_WG on probes (hippocampus inactivated); tam: no RE_TAM on probes (caudate inactivated)
     drive: DriveParams = field(default_factory=DriveParams)
     fdl: FDLParams = field(default_factory=FDLParams)
     schema: SchemaParams = field(default_factory=SchemaParams)

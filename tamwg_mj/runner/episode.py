@@ -17,6 +17,7 @@ from tamwg_mj.config.mazeset import MAIN
 from tamwg_mj.config.run import PhaseConfig, TrialConfig
 from tamwg_mj.errors import TrialStopped
 from tamwg_mj.model.agent import Decision
+from tamwg_mj.runner.strategy import TrainedWay
 from tamwg_mj.worlds.base import Sensed, TrialWorld
 
 # A trial's outcomes: the world's ("food", "arm_end"), the trial's limits ("timeout",
@@ -38,9 +39,10 @@ class TrialEpisode:
 
     def __init__(self, world: TrialWorld, maze: MazeConfig, phase: PhaseConfig,
                  trial_cfg: TrialConfig, *, trial: int, start: str, probe: bool = False,
-                 maze_name: str = MAIN) -> None:
+                 maze_name: str = MAIN, trained: TrainedWay | None = None) -> None:
         self.world, self.maze, self.phase, self.trial_cfg = world, maze, phase, trial_cfg
         self.trial, self.start, self.probe, self.maze_name = trial, start, probe, maze_name
+        self.trained = trained          # a probe's trained way: place or response (strategy.py)
         self.layout = maze.layout_maze
         self.pose = maze.place_pose(start)
         self.food_arm = phase.probe_food if probe else phase.food

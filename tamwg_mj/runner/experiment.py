@@ -87,6 +87,8 @@ def resume_config(run_dir: Path) -> RunConfig:
 
 
 _RECORD_FIELDS = {f.name: f.type for f in dataclasses.fields(TrialRecord)}
+# Fields added since trials.jsonl began, with the value an older line stands for.
+_LATER_FIELDS = {"strategy": ""}
 _JSON_TYPES = {"str": str, "int": int, "bool": bool, "float": (int, float),
                "list[str]": list, "int | None": (int, type(None))}
 
@@ -97,7 +99,10 @@ def _record(line: str) -> TrialRecord | None:
         data = parse_json(line)
     except ValueError:
         return None
-    if not isinstance(data, dict) or set(data) != set(_RECORD_FIELDS):
+    if not isinstance(data, dict):
+        return None
+    data = {**{k: v for k, v in _LATER_FIELDS.items() if k not in data}, **data}
+    if set(data) != set(_RECORD_FIELDS):
         return None
     for key, tp in _RECORD_FIELDS.items():
         v = data[key]
@@ -225,7 +230,8 @@ def _run_locked(cfg: RunConfig, out_dir: Path, folder: RunFolder, world: TrialWo
                 plan = nxt.plan
                 rec = run_trial(worlds.get(plan), agent, plan.maze, nxt.phase, cfg.trial,
                                 phase_trial=nxt.phase_trial, trial=nxt.trial, start=plan.start,
-                                on_step=on_step, probe=plan.probe, maze_name=plan.maze_name)
+                                on_step=on_step, probe=plan.probe, maze_name=plan.maze_name,
+                                trained=plan.trained)
                 if activity:    # before the line and checkpoint: a resume redoes it
                     activity.write_trial(rec)
                 records.append(rec)

@@ -11,6 +11,8 @@ import numpy as np
 from tamwg_mj.config.maze import MazeConfig
 from tamwg_mj.config.mazeset import maze_named, phase_maze, probe_maze
 from tamwg_mj.config.run import PhaseConfig, RunConfig
+from tamwg_mj.runner.strategy import TrainedWay
+from tamwg_mj.runner.trial import arm_angle
 
 
 @dataclass(frozen=True)
@@ -21,6 +23,7 @@ class TrialPlan:
     maze: MazeConfig
     start: str              # the start place
     probe: bool
+    trained: TrainedWay | None = None   # a probe's: what it is scored against (None: nothing)
 
 
 def trial_start(cfg: RunConfig, phase: PhaseConfig, phase_trial: int, trial: int) -> str:
@@ -43,7 +46,7 @@ def plan_trial(cfg: RunConfig, phase: PhaseConfig, phase_trial: int, trial: int)
         name = probe_maze(phase)
         maze = maze_named(cfg, name)
         start = phase.probe_start or maze.start_place or maze.layout_maze.start
-        return TrialPlan(name, maze, start, True)
+        return TrialPlan(name, maze, start, True, trained_way(cfg, phase))
     name = phase_maze(phase)
     return TrialPlan(name, maze_named(cfg, name), trial_start(cfg, phase, phase_trial, trial),
                      False)
@@ -57,3 +60,18 @@ def arms_to_visit(cfg: RunConfig, phase: PhaseConfig) -> set[str]:
     starts = phase.starts or (maze.start_place or layout.start,)
     start_arms = {layout.arm_at(*maze.place_pose(s)[:2]) for s in starts}
     return set(layout.arms) - start_arms
+
+
+def trained_way(cfg: RunConfig, phase: PhaseConfig) -> TrainedWay | None:
+    """The way a phase trains: its food's arm end, and that arm's angle from the phase's
+    (first) start; None without food."""
+    if phase.food_place is None:
+        return None
+    maze = maze_named(cfg, phase_maze(phase))
+    layout = maze.layout_maze
+    start = phase.starts[0] if phase.starts else (maze.start_place or layout.start)
+    goal = layout.place(phase.food_place)
+    turn = arm_angle(layout, goal.arm, maze.place_pose(start)[2])
+    if turn is None:
+        return None
+    return TrainedWay((goal.x, goal.y), turn, layout.corridor_width)

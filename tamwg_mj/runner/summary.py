@@ -63,6 +63,7 @@ def probe_summary(records: list[TrialRecord]) -> dict[str, Any]:
         "mazes": [r.maze for r in probes],
         "choices": [r.choice for r in probes],
         "arm_angles_deg": [r.arm_angle_deg for r in probes],
+        "strategies": [r.strategy for r in probes],
         "rewarded": sum(r.rewarded for r in probes),
     }
 

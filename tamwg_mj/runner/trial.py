@@ -17,6 +17,7 @@ from tamwg_mj.errors import TrialStopped
 from tamwg_mj.maze import Maze
 from tamwg_mj.model.agent import Decision, FoodSignal, TamWgAgent
 from tamwg_mj.runner.episode import TrialEpisode, perceives_dead_end  # noqa: F401
+from tamwg_mj.runner.strategy import TrainedWay, probe_strategy
 from tamwg_mj.worlds.base import Sensed, TrialWorld
 
 
@@ -46,6 +47,7 @@ class TrialRecord:
     probe: bool = False     # a probe trial: scored apart from the phase
     maze: str = MAIN        # the maze it ran in: "main" ([maze]) or a [mazes.NAME] table
     arm_angle_deg: int | None = None  # the choice's direction, clockwise from the start heading
+    strategy: str = ""      # a probe's: "place", "response", "both", "other" (runner/strategy.py); "" = not scored
 
 
 # A hook the recorder uses: called after every model step with (sensed, decision, agent).
@@ -67,12 +69,12 @@ def arm_angle(layout: Maze, arm: str | None, start_heading_deg: float) -> int | 
 def run_trial(world: TrialWorld, agent: TamWgAgent, maze: MazeConfig, phase: PhaseConfig,
               trial_cfg: TrialConfig, *, phase_trial: int, trial: int, start: str,
               on_step: StepHook | None = None, probe: bool = False,
-              maze_name: str = MAIN) -> TrialRecord:
+              maze_name: str = MAIN, trained: TrainedWay | None = None) -> TrialRecord:
     """Run one trial of TAM-WG from place ``start`` of ``maze`` (named ``maze_name``) and
     return its record; a probe has the phase's probe food (none by default) and is marked so."""
     episode = TrialEpisode(world, maze, phase, trial_cfg, trial=trial, start=start,
-                           probe=probe, maze_name=maze_name)
-    agent.reset_trial(episode.start_xy)
+                           probe=probe, maze_name=maze_name, trained=trained)
+    agent.reset_trial(episode.start_xy, probe=episode.probe)
     try:
         sensed = episode.begin()
         while True:
@@ -94,6 +96,7 @@ def trial_record(episode: TrialEpisode, agent: TamWgAgent, phase_trial: int) -> 
     nodes = getattr(agent, "WorldGraphL", None)
     states = getattr(agent, "AffordancesSL", None)
     arms = list(episode.arms)
+    angle = arm_angle(episode.layout, arms[0] if arms else None, episode.pose[2])
     return TrialRecord(
         phase=episode.phase.name, phase_trial=phase_trial, trial=episode.trial,
         food_arm=episode.food_arm, choice=episode.choice, rewarded=episode.outcome == "food",
@@ -104,8 +107,9 @@ def trial_record(episode: TrialEpisode, agent: TamWgAgent, phase_trial: int) -> 
         affordance_states=states.n_states if states else 0,
         merges=nodes.merges if nodes else 0, blocked_moves=episode.blocked,
         start=episode.start, end_place=episode.end_place, arms=arms, probe=episode.probe,
-        maze=episode.maze_name,
-        arm_angle_deg=arm_angle(episode.layout, arms[0] if arms else None, episode.pose[2]))
+        maze=episode.maze_name, arm_angle_deg=angle,
+        strategy=probe_strategy(episode.trained, episode.layout, episode.choice, angle)
+        if episode.probe else "")
 
 
 def is_correct(record: TrialRecord) -> bool | None:
