@@ -19,6 +19,7 @@ import numpy as np
 
 from tamwg_mj.config.run import PhaseConfig
 from tamwg_mj.sweep.probes import aggregate_probes, seed_probes
+from tamwg_mj.sweep.strategies import aggregate_strategies, seed_strategies
 from tamwg_mj.sweep.stats import (POOLED_METHOD, T_METHOD, WILSON_METHOD, pooled_wilson,
                                   t_interval, wilson_interval)
 
@@ -228,6 +229,9 @@ def aggregate(results: Sequence[SeedResult], phases: Sequence[PhaseConfig], worl
     probes = aggregate_probes([seed_probes(r.trials) for r in results])
     if probes:
         out["probes"] = probes
+    strategies = aggregate_strategies([seed_strategies(r.trials) for r in results])
+    if strategies:
+        out["strategies"] = strategies
     out["definitions"] = {
         "intervals": "ci95 is a 95% interval. A fraction of trials (training_last5_correct, "
                      "testing_first3_trained, testing_21_30_correct, testing_31_40_correct, "
@@ -260,6 +264,13 @@ def aggregate(results: Sequence[SeedResult], phases: Sequence[PhaseConfig], worl
                   "null: no arm), the mean per probe number, the intermediate choices "
                   "(-45, 0, +45) between the last old-goal (-90) probe and the first "
                   "new-goal (+90) one, and Spearman's rho of angle against probe number",
+        "strategies": "per phase whose probes are scored against its trained way (trials."
+                      "jsonl strategy): per probe (phase_trial), the share of seeds that went "
+                      "to the trained food's place (place), made the trained turn (response: "
+                      "the arm at the trained arm's angle from the start heading), both (a "
+                      "probe from the trained start) or neither (other), each with Wilson's "
+                      "interval over seeds; by_seed: each seed's strategy [Packard & McGaugh "
+                      "1996]",
         "testing_rise": "trials between the last testing trial on which at most 20% of seeds "
                         "chose the food arm and the first on which at least 80% did",
         "choice": "the first arm entered (but the start's); a trial that enters no arm "

@@ -37,7 +37,8 @@ def _write_json(path: Path, data: dict[str, Any]) -> None:
 def grid_aggregate(grid: Grid, seeds: Sequence[int], aggs: Sequence[dict[str, Any]],
                    wall_time_s: float, jobs: int) -> dict[str, Any]:
     """The top-level aggregate.json: per group its setting and headline figures."""
-    groups = [{**g.as_json(), **{k: agg[k] for k in HEADLINE_KEYS}}
+    groups = [{**g.as_json(), **{k: agg[k] for k in HEADLINE_KEYS},
+               **({"strategies": agg["strategies"]} if "strategies" in agg else {})}
               for g, agg in zip(grid.groups, aggs)]
     return {"kind": GRID_KIND, "format_version": FORMAT_VERSION, "keys": list(grid.keys),
             "seeds": list(seeds), "groups": groups,
@@ -49,6 +50,7 @@ def run_grid(args: argparse.Namespace, seeds: list[int], grid: Grid) -> int:
     """Run every group x seed into ``args.out`` with ``args.launcher`` (``args.resume``: keep
     the finished runs, continue the started ones); 1 when a seed failed, else 0."""
     from tamwg_mj.sweep.grid_figure import grid_headlines
+    from tamwg_mj.sweep.strategy_figure import STRATEGY_STEM, group_label, strategy_figure
 
     out: Path = args.out
     _write_json(out / GROUPS_FILE, grid.document(seeds))   # says what each folder holds
@@ -84,7 +86,13 @@ def run_grid(args: argparse.Namespace, seeds: list[int], grid: Grid) -> int:
     top = grid_aggregate(grid, seeds, aggs, time.perf_counter() - wall0, args.jobs)
     _write_json(out / AGGREGATE_FILE, top)
     if any(agg["seeds"] for agg in aggs):
-        for path in grid_headlines(top, out / GRID_STEM):
+        paths = grid_headlines(top, out / GRID_STEM)
+        with_strategies = [g for g in top["groups"] if g.get("strategies")]
+        if with_strategies:     # place against response, the groups side by side
+            paths += strategy_figure([(group_label(g["setting"]), g["strategies"])
+                                      for g in with_strategies], out / STRATEGY_STEM,
+                                     ", ".join(sorted({g["world"] for g in with_strategies})))
+        for path in paths:
             if args.figures_to is not None:
                 atomic_write_bytes(args.figures_to / path.name, path.read_bytes())
     print(json.dumps({"groups": {g.name: headline(a) for g, a in zip(grid.groups, aggs)},

@@ -5,9 +5,11 @@ from __future__ import annotations
 
 AGGREGATE_FILE = "aggregate.json"
 EXTS = ("png", "pdf")                 # every figure: a PNG for screens, a PDF for print
-# A sweep's figures (probes only with probe trials, the world graph only with a graph).
+STRATEGY_STEM = "strategies"          # place against response on probes (also a grid's)
+# A sweep's figures (probes only with probe trials, strategies only with scored probes, the
+# world graph only with a graph).
 FIGURE_STEMS = ("learning_curves", "choices", "trials_to_criterion",
-                "world_graph_habituation", "probes")
+                "world_graph_habituation", "probes", STRATEGY_STEM)
 GRID_STEM = "grid_headlines"          # a grid's headline figures, group by group
 
 
@@ -17,4 +19,4 @@ def figure_files(stem: str) -> tuple[str, ...]:
 
 
 FIGURES = tuple(name for stem in FIGURE_STEMS for name in figure_files(stem))
-GRID_FIGURES = figure_files(GRID_STEM)
+GRID_FIGURES = figure_files(GRID_STEM) + figure_files(STRATEGY_STEM)

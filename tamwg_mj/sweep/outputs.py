@@ -151,6 +151,10 @@ def write_figures(agg: dict[str, Any], maze: Any, out: Path, copy_to: Path | Non
         paths += f.criterion_histogram(agg, out / f.CRITERION)
     if agg.get("probes"):
         paths += f.probe_angles(agg, out / f.PROBES)
+    if agg.get("strategies"):
+        from tamwg_mj.sweep.strategy_figure import STRATEGY_STEM, strategy_figure
+        paths += strategy_figure([("all seeds", agg["strategies"])], out / STRATEGY_STEM,
+                                 agg["world"])
     graphs = [(s, read_graph(seed_dir(out, s) / GRAPH_FILE)) for s in agg["seeds"]]
     graphs = [(s, g) for s, g in graphs if g is not None]
     if graphs:
