@@ -17,7 +17,9 @@ from tamwg_mj.model.params import ModelParams
 from tamwg_mj.runner.experiment import run_experiment
 from tamwg_mj.runner.plan import trained_way
 from tamwg_mj.runner.strategy import TrainedWay, probe_strategy
+from tamwg_mj.sweep.names import STRATEGY_STEM
 from tamwg_mj.sweep.strategies import aggregate_strategies, seed_strategies
+from tamwg_mj.sweep.strategy_figure import group_label, strategy_figure
 
 ROOT = Path(__file__).resolve().parent.parent
 PACKARD = ROOT / "configs" / "packard.toml"
@@ -140,3 +142,16 @@ def test_closed_arms_is_the_plus_mazes_key(capsys, write_toml):
 def test_a_plus_maze_without_its_south_arm_starts_north():
     maze = plus_maze(0.5, 1.5, ("south",))
     assert maze.start == "north" and set(maze.arms) == {"north", "east", "west"}
+
+
+def test_the_strategy_figure_draws_the_groups_side_by_side(tmp_path):
+    seeds = [seed_strategies([{"phase": "training", "phase_trial": k, "probe": True,
+                               "strategy": st} for k, st in ((29, a), (58, b))])
+             for a, b in (("place", "response"), ("place", "other"))]
+    strategies = aggregate_strategies(seeds)
+    groups = [(group_label({"model.probe_lesion": v}), strategies) for v in ("none", "wg")]
+    assert [g for g, _ in groups] == ["intact", "WG cut\nat probes"]
+    assert group_label({"model.action.noise_tam": 0.5}) == "noise_tam=0.5"
+    paths = strategy_figure(groups, tmp_path / STRATEGY_STEM, "kinematic")
+    assert [p.name for p in paths] == ["strategies.png", "strategies.pdf"]
+    assert all(p.stat().st_size > 1000 for p in paths)

@@ -141,6 +141,8 @@ def _headline(summary: dict) -> dict:
                                         "wg_nodes_end", "expected_wg_nodes")}
         if ph["probes"]["phase_trials"]:
             out[name]["probe_arm_angles_deg"] = ph["probes"]["arm_angles_deg"]
+            if any(ph["probes"].get("strategies", [])):     # place / response
+                out[name]["probe_strategies"] = ph["probes"]["strategies"]
     t = summary["totals"]
     out["totals"] = {k: t[k] for k in ("trials", "decisions", "timeouts", "sim_time_s",
                                        "wall_time_s", "sim_per_wall")}
