@@ -97,7 +97,8 @@ class TamWgAgent:
         self.WorldGraphL = WorldGraphL(params.wg, f.units,
                                        ("thirst",) if params.has_thirst else ())
         self.MotivationalS = MotivationalS(params.action, params.tam, params.wg,
-                                           s.affordance_sigma, self.rng, params.lesion)
+                                           s.affordance_sigma, self.rng, params.lesion,
+                                           params.probe_lesion)
         self.ActionSelectionS = ActionSelectionS(params.action)
         self.trial_step = 0
 
@@ -117,16 +118,19 @@ class TamWgAgent:
         restore_agent(self, arrays, meta)
 
     def reset_trial(self, start_xy: tuple[float, float],
-                    drives: dict[str, float] | None = None) -> None:
+                    drives: dict[str, float] | None = None, probe: bool = False) -> None:
         """A new trial: the experimenter puts the rat at ``start_xy`` (m), which anchors its
         DynamicRL; ``drives`` (fraction of each drive's maximum, e.g. {"hunger": 0.9,
-        "thirst": 0.1}) are the levels deprivation left it with (None: as they are)."""
+        "thirst": 0.1}) are the levels deprivation left it with (None: as they are).
+        ``probe``: a probe trial, on which ``probe_lesion`` cuts (the model itself is not
+        told: nothing else differs)."""
         for name, level in (drives or {}).items():
             drive = self.Drive if name == "hunger" else self.Thirst
             if drive is None:
                 raise ValueError(f"the rat has no {name} drive: add it to model.drives")
             drive.hunger = float(level) * drive.p.max_hunger
         self.start_xy = (float(start_xy[0]), float(start_xy[1]))
+        self.MotivationalS.on_probe = bool(probe)
         self.Rat.reset_trial()
         self.AffordanceEvidence.reset_trial()
         self.DynamicRL.reset(self.start_xy)
