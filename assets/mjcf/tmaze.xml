@@ -38,7 +38,7 @@
     <body name="food" pos="0 0 -5" mocap="true">
       <geom name="food" class="/" type="cylinder" contype="0" conaffinity="0" size="0.06 0.06" material="food" pos="0 0 0.06"/>
     </body>
-    <body name="water" pos="0 0 -10" mocap="true">
+    <body name="water" pos="0 0 -5" mocap="true">
       <geom name="water" class="/" type="cylinder" contype="0" conaffinity="0" size="0.06 0.06" material="water" pos="0 0 0.06"/>
     </body>
     <camera name="overview" class="/" fovy="60" pos="0 1.25 4.5" xyaxes="1 0 0 0 1 0"/>

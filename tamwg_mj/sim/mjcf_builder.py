@@ -27,12 +27,16 @@ ROBOT_GREY = 0.25
 ROBOT_GEOM_GROUP = 2
 # Where the food waits while absent: far outside the maze, out of every camera's view.
 FOOD_PARKED = (0.0, 0.0, -5.0)
-WATER_PARKED = (0.0, 0.0, -10.0)
+# Everything absent waits at the food's spot: a body parked further away would grow MuJoCo's
+# model extent, which scales the cameras' near clipping plane (the floor just ahead of the
+# robot then rendered black).
+WATER_PARKED = FOOD_PARKED
 
 
 def block_parked(index: int) -> tuple[float, float, float]:
-    """Where block ``index`` waits while it is not set: below the floor, out of every view."""
-    return (0.0, 0.0, -6.0 - index)
+    """Where block ``index`` waits while it is not set: below the floor, out of every view
+    (with the food: see WATER_PARKED)."""
+    return FOOD_PARKED
 
 
 def _r(values, nd: int = 6) -> list[float]:
