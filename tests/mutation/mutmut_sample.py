@@ -1,0 +1,95 @@
+"""Run mutmut on a fixed sample of the mutants and tabulate the results per package.
+
+    python tests/mutation/mutmut_sample.py run [--every N]      # mutmut run on 1 mutant in N
+    python tests/mutation/mutmut_sample.py report [--every N] [--survivors]
+
+The whole run (about 6,900 mutants) takes hours on one core; a sample of one mutant in N,
+chosen by a hash of its name, gives the same score within a few percent (docs/mutation.md).
+The choice depends only on the name, so every run and every machine tests the same mutants,
+and `--every 1` is the whole run. Run from the repository root (mutmut reads pyproject.toml).
+Not part of the test suite.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import subprocess
+import sys
+from collections import Counter
+from pathlib import Path
+
+MUTANTS = Path("mutants")
+# The packages quoted in docs/mutation.md, by the prefix of their mutant names.
+PACKAGES = (("model core", "tamwg_mj.model."), ("perception", "perception."),
+            ("controllers", "controllers."))
+COLUMNS = ("killed", "survived", "timeout", "suspicious", "no tests", "not checked")
+# A cheap mutant whose run makes mutmut generate every mutant (and collect its stats).
+SEED_MUTANT = "controllers.pd.x*__mutmut_1"
+
+
+def exit_codes() -> dict[str, int | None]:
+    """Every generated mutant's name and mutmut's exit code for it (None: not run yet)."""
+    codes: dict[str, int | None] = {}
+    for meta in sorted(MUTANTS.rglob("*.py.meta")):
+        codes.update(json.loads(meta.read_text(encoding="utf-8"))["exit_code_by_key"])
+    return codes
+
+
+def in_sample(name: str, every: int) -> bool:
+    # A hash, not the mutant's number: every function is sampled, small ones too.
+    return int(hashlib.sha1(name.encode()).hexdigest(), 16) % every == 0
+
+
+def status(code: int | None) -> str:
+    from mutmut.stats import status_by_exit_code   # mutmut's own reading of its exit codes
+
+    name = status_by_exit_code[code]
+    return {"segfault": "suspicious", "check was interrupted by user": "not checked"}.get(name, name)
+
+
+def package(name: str) -> str:
+    return next(label for label, prefix in PACKAGES if name.startswith(prefix))
+
+
+def run(every: int) -> int:
+    mutmut = [str(Path(sys.executable).with_name("mutmut")), "run", "--max-children", "1"]
+    if not exit_codes():
+        subprocess.run(mutmut + [SEED_MUTANT], check=True)
+    names = sorted(n for n in exit_codes() if in_sample(n, every))
+    print(f"{len(names)} mutants in the sample (1 in {every})", flush=True)
+    return subprocess.run(mutmut + names).returncode
+
+
+def report(every: int, survivors: bool) -> None:
+    codes = {n: c for n, c in exit_codes().items() if in_sample(n, every)}
+    counts: dict[str, Counter[str]] = {label: Counter() for label, _ in PACKAGES}
+    for name, code in codes.items():
+        counts[package(name)][status(code)] += 1
+    print("| package | mutants | " + " | ".join(COLUMNS) + " | score |")
+    print("|---" * (len(COLUMNS) + 3) + "|")
+    for label, c in counts.items():
+        total = sum(c.values())
+        score = f"{100 * c['killed'] / total:.1f}%" if total else "-"
+        print(f"| {label} | {total} | " + " | ".join(str(c[k]) for k in COLUMNS) + f" | {score} |")
+    if survivors:
+        for name, code in sorted(codes.items()):
+            if status(code) not in ("killed", "not checked"):
+                print(status(code), name)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("command", choices=("run", "report"))
+    ap.add_argument("--every", type=int, default=10, help="sample 1 mutant in N (1: all)")
+    ap.add_argument("--survivors", action="store_true", help="list the mutants not killed")
+    args = ap.parse_args(argv)
+    if args.command == "run":
+        return run(args.every)
+    report(args.every, args.survivors)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
