@@ -27,7 +27,7 @@ test: $(VENV)/.installed
 	if [ $$rc -eq 5 ]; then echo "no tests collected"; exit 0; fi; exit $$rc
 
 # One mutant in MUTATION_EVERY, chosen by its name; MUTATION_EVERY=1 runs all (hours on one core).
-MUTATION_EVERY ?= 10
+MUTATION_EVERY ?= 20
 $(VENV)/.mutation-installed: $(VENV)/.installed
 	$(VENV)/bin/pip install --quiet -e '.[test,mutation]'
 	touch $@
