@@ -105,6 +105,8 @@ def test_a_look_that_sees_nothing_is_looked_again_and_nothing_steps() -> None:
     assert diag["believed_turns"] == (180,)         # the way it came, expected after a move
     assert diag["heading_index"] == 2
     assert diag["drive"] == hunger and diag["reinforcement"] == 0.0 and not diag["I"].any()
+    assert not diag["aPS"].any() and not diag["wg_expectations"].any()
+    assert diag["food_seen"] is False and diag["delta_tam"] == diag["delta_wg"] == 0.0
     assert d.activity.look_again is True
 
 

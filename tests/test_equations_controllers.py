@@ -41,14 +41,15 @@ def test_wheel_speeds_are_differential_drive() -> None:
 
 # --- The stall window --------------------------------------------------------------------------
 def test_stall_compares_progress_over_each_window() -> None:
-    s = _Stall(window_s=0.5, min_progress=0.01)
+    s = _Stall(window_s=0.5, min_progress=0.25)           # binary-exact figures
     assert not s.stalled(True, 0.0, 0.0)                   # opens a window
-    assert not s.stalled(True, 0.49, 0.0)                  # window not over
-    assert s.stalled(True, 0.5, 0.0099)                    # over, < 0.01 moved: stalled
-    assert not s.stalled(True, 1.0, 0.0199)                # 0.01 moved since 0.5: not stalled
-    assert not s.stalled(False, 1.6, 0.0199) and s.start is None   # idle wheels reset it
-    assert not s.stalled(True, 1.7, -1.0)
-    assert not s.stalled(True, 2.2, -1.02)                 # |progress| counts either way
+    assert not s.stalled(True, 0.25, 0.0)                  # window not over
+    assert s.stalled(True, 0.5, 0.125)                     # over, < 0.25 moved: stalled
+    assert not s.stalled(True, 1.0, 0.375)                 # 0.25 moved since 0.5: not stalled
+    assert not s.stalled(False, 1.5, 0.375) and s.start is None   # idle wheels reset it
+    assert not s.stalled(True, 1.75, -1.0)
+    assert not s.stalled(True, 2.25, -1.25)                # |progress| counts either way
+    assert s.stalled(True, 2.75, -1.375)
 
 
 # --- The executor, on an exact unicycle ------------------------------------------------------
@@ -66,19 +67,20 @@ class _Obs:
 
 class Unicycle:
     """Wheels do at once what they are told; ``walls`` (bearing -> m) are what ranges read;
-    ``stuck`` stops translation (a stall)."""
+    ``stuck`` stops translation, ``jammed`` rotation (a stall); ``gyro_bias`` adds to the rate
+    read. The clock starts at 10 s: times are differences, not readings."""
 
-    def __init__(self, heading: float = 90.0, walls: dict | None = None,
-                 stuck: bool = False) -> None:
-        self.t, self.x, self.y, self.th, self.rate = 0.0, 0.0, 0.0, heading, 0.0
-        self.walls, self.stuck = walls or {}, stuck
+    def __init__(self, heading: float = 90.0, walls: dict | None = None, stuck: bool = False,
+                 jammed: bool = False, gyro_bias: float = 0.0) -> None:
+        self.t, self.x, self.y, self.th, self.rate = 10.0, 0.0, 0.0, heading, 0.0
+        self.walls, self.stuck, self.jammed, self.bias = walls or {}, stuck, jammed, gyro_bias
         self.commands: list[tuple[float, float]] = []
         self.range_reads: list[bool] = []
 
     def step(self, left: float, right: float, n_substeps: int | None = None) -> None:
         self.commands.append((left, right))
         v = (left + right) / 2
-        self.rate = math.degrees((right - left) / 0.18)
+        self.rate = 0.0 if self.jammed else math.degrees((right - left) / 0.18)
         self.th += self.rate * DT
         if not self.stuck:
             self.x += v * DT * math.cos(math.radians(self.th))
@@ -87,8 +89,8 @@ class Unicycle:
 
     def observe_motion(self, ranges: bool = False) -> _Obs:
         self.range_reads.append(ranges)
-        return _Obs(self.t, (self.x, self.y, self.th), self.rate, (1.0,) if ranges else (),
-                    dict(self.walls))
+        return _Obs(self.t, (self.x, self.y, self.th), self.rate + self.bias,
+                    (1.0,) if ranges else (), dict(self.walls))
 
 
 def test_a_move_goes_its_distance_and_stops_within_tolerance() -> None:
@@ -111,6 +113,17 @@ def test_a_move_backwards_checks_the_range_behind() -> None:
     res = MotionExecutor(free).move(-0.2, 90.0)
     assert res.status == "done" and res.distance_m == pytest.approx(-0.2, abs=0.01)
     assert free.y == pytest.approx(-0.2, abs=0.01)
+
+
+def test_the_range_is_checked_before_the_first_command() -> None:
+    world = Unicycle(walls={0.0: 0.1})
+    res = MotionExecutor(world, ControllerConfig(range_check_steps=1000)).move(0.5, 90.0)
+    assert res.status == "blocked" and res.sim_time_s == 0.0 and world.commands == [(0.0, 0.0)]
+
+
+def test_a_wall_at_the_stop_distance_is_not_yet_blocking() -> None:
+    res = MotionExecutor(Unicycle(walls={0.0: 0.15})).move(0.2, 90.0)   # blocked: below it
+    assert res.status == "done"
 
 
 def test_ranges_are_read_every_range_check_steps() -> None:
@@ -148,6 +161,20 @@ def test_a_turn_settles_on_the_target_and_execute_adds_the_times() -> None:
     both = MotionExecutor(Unicycle(heading=0.0)).execute(90.0, 0.3)
     assert both.status == "done" and both.distance_m == pytest.approx(0.3, abs=0.01)
     assert both.sim_time_s > turn_only.sim_time_s + 0.3 / 0.3
+
+
+def test_a_turn_settles_only_when_slow_too() -> None:
+    cfg = ControllerConfig(turn_timeout_s=1.0)
+    res = MotionExecutor(Unicycle(heading=0.0, gyro_bias=50.0), cfg).turn(90.0)
+    assert res.status == "timeout"                          # on target, but the gyro says fast
+
+
+def test_a_jammed_turn_is_blocked() -> None:
+    world = Unicycle(heading=0.0, jammed=True)
+    res = MotionExecutor(world).turn(90.0)
+    assert res.status == "blocked" and res.reason == "turned < 2.0 deg in 0.5 s"
+    assert res.heading_error_deg == pytest.approx(90.0) and res.distance_m == 0.0
+    assert 0.5 <= res.sim_time_s <= 0.5 + 2 * DT and world.commands[-1] == (0.0, 0.0)
 
 
 def test_a_turn_that_cannot_settle_times_out() -> None:

@@ -144,7 +144,13 @@ def test_width_and_edge_cues_agree_on_a_true_cylinder() -> None:
     est = estimate(c, CylinderSpec(r, rise + 0.1, 0.1), top_edge=True)
     assert est is not None and est.bearing_deg == pytest.approx(0.0)
     assert est.distance_m == pytest.approx(d, rel=1e-6)
-    assert 0.05 <= est.confidence <= 1.0
+    # Two cues: confidence 1 - rel / 0.2, not cut, not narrowed.
+    assert 0 < est.rel_sigma < 0.2 and est.confidence == pytest.approx(1 - est.rel_sigma / 0.2)
+    cut = estimate(Candidate("red", (), half, -half, True, False, cols, top, -top, fx * r / d,
+                             20.0, 1.0, fx), CylinderSpec(r, rise + 0.1, 0.1), top_edge=True)
+    assert cut is not None and cut.distance_m == pytest.approx(d, rel=1e-6)
+    assert cut.bearing_deg == pytest.approx(0.0, abs=1e-6)   # half a width inside the true edge
+    assert cut.confidence == pytest.approx(0.6 * (1 - cut.rel_sigma / 0.2))
 
 
 # --- The opening test -------------------------------------------------------------------------

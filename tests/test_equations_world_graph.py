@@ -12,7 +12,7 @@ import pytest
 from tamwg_mj.model.motivation import (ActionSelectionS, MotivationalS, nearest_option,
                                        option_cells)
 from tamwg_mj.model.params import ActionParams, TAMParams, WGParams
-from tamwg_mj.model.world_graph import Node, WorldGraphL
+from tamwg_mj.model.world_graph import Arc, Node, WorldGraphL
 
 ORIGIN = (0.0, 0.0)
 
@@ -75,6 +75,25 @@ def test_the_most_similar_node_wins_below_the_merge_threshold() -> None:
     assert wg.n_nodes == 2
     assert wg.n_nodes == 2                                 # 0.5 < 0.6: a new node
     assert wg.update(np.array([0.2, 1.0, 1.0]), 0, True, ORIGIN) == 1   # 1.0 beats 0.6
+
+
+def test_two_strongly_active_nodes_merge_into_the_oldest() -> None:
+    wg = WorldGraphL(WGParams(similarity=0.8, merge_similarity=0.85), 3)
+    x = np.array([1.0, 1.0, 1.0])
+    wg.update(x, 0, True, ORIGIN)                           # node 0
+    wg.mark(2, x)
+    wg.update(np.array([0.0, 0.0, 1.0]), 2, True, (0.0, 0.5))   # node 1, arc 0 -> 1
+    wg.update(np.array([1.0, 0.0, 0.0]), 4, True, (0.0, 0.5))   # node 2
+    wg.nodes[2].patterns[0] = x.copy()                     # both 0 and 2 now match x, facing 0
+    wg.nodes[2].arcs[2] = Arc(1, 1, 0.7)
+    wg.nodes[0].arcs[2].expectation = 0.2
+    wg.nodes[2].weights[5], wg.nodes[0].weights[5] = 0.4, -0.1
+    wg.nodes[2].remember(np.array([0.0, 0.3]))
+    assert wg.update(x, 0, True, ORIGIN) == 0 and wg.merges == 1 and 2 not in wg.nodes
+    kept = wg.nodes[0]
+    assert kept.arcs[2].expectation == 0.7 and kept.arcs[2].target == 1   # the larger
+    assert kept.weights[5] == 0.4                          # the larger weight
+    assert set(kept.patterns) == {0, 4} and kept.near(np.array([0.0, 0.3]), 0.01)
 
 
 # --- Learning -------------------------------------------------------------------------------
