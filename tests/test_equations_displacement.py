@@ -57,6 +57,18 @@ def test_a_step_amid_the_decision_place_is_kept() -> None:
 def test_a_step_past_the_decision_place_ends_in_its_middle() -> None:
     st = (S(0, 0.1, CORRIDOR), S(0.1, 0.3, CROSS), S(0.3, 2, CORRIDOR))
     assert settle(0.5, st, 0) == pytest.approx(0.2)        # the plus maze's centre, not past it
+    t = (S(0, 0.3, CORRIDOR), S(0.3, 0.8, T_JUNCTION))
+    assert settle(0.8, t, 0) == pytest.approx(0.55)        # 0.25 from its middle: > 0.5 / 4
+
+
+def test_a_step_short_of_the_decision_place_is_kept() -> None:
+    st = (S(0, 0.6, CORRIDOR), S(0.6, 1.1, T_JUNCTION))
+    assert settle(0.55, st, 0) == 0.55                     # the edge rule is for transitions
+
+
+def test_a_step_to_the_very_end_of_its_stretch_keeps_off_the_transition() -> None:
+    st = (S(0, 0.5, CORRIDOR), S(0.5, 0.55, BAND), S(0.55, 2, CORRIDOR))
+    assert settle(0.5, st, 0) == pytest.approx(0.4)
 
 
 def test_a_step_into_a_corridor_before_the_decision_place_is_kept() -> None:

@@ -206,6 +206,15 @@ def test_allowed_cells_are_five_around_each_option() -> None:
     assert nearest_option(75, [180, -90]) == 180 and nearest_option(60, [180, -90]) == -90
 
 
+def test_the_look_ahead_settles_the_step() -> None:
+    from perception.ahead import Stretch
+    sel = ActionSelectionS(ActionParams(step_length=0.5))
+    f = _mot()([0], 2, np.zeros(8), np.zeros(8), None, 1.0)
+    cross = (Stretch(0, 0.1, 17, True), Stretch(0.1, 0.3, 85, True), Stretch(0.3, 2, 17, True))
+    assert sel(f, [0], {0: 2.0}, 2, {0: cross}).displacement_m == pytest.approx(0.2)
+    assert sel(f, [0], {0: 2.0}, 2, {90: cross}).displacement_m == 0.5   # another turn's
+
+
 @pytest.mark.parametrize("clearance, expected", [(2.0, 0.5), (0.6, 0.35), (0.5, 0.25),
                                                  (0.49, 0.0)])
 def test_displacement_is_min_step_room_and_at_least_min_step(clearance: float,

@@ -90,7 +90,8 @@ def _saved(tmp_path: Path) -> Path:
 
 def test_a_missing_folder_says_which_file(tmp_path: Path) -> None:
     agent = TamWgAgent(ModelParams(), NAMES, BOUNDS, 0)
-    with pytest.raises(UserError, match="model.json' not found: give the folder"):
+    with pytest.raises(UserError, match="model.json' not found: give the folder that holds "
+                       "model.npz and model.json"):
         agent.load(tmp_path / "nowhere")
 
 
