@@ -84,6 +84,19 @@ def test_a_blob_needs_three_pixels() -> None:
     assert b.fill == 1.0 and b.height_px == 1.0 and not (b.cut_hi or b.cut_lo)
 
 
+def test_a_blob_at_the_top_or_bottom_border_has_no_edge_there() -> None:
+    cam = pinhole_camera("c", 0.0, width=16, height=12)
+    img = np.full((12, 16, 3), 128, np.uint8)
+    img[0:3, 2:5] = (255, 0, 0)
+    img[9:12, 10:13] = (255, 0, 0)
+    top, bottom = sorted(blobs_of_colour(colour.classify(img, ("red",)), cam, "red"),
+                         key=lambda b: -b.col_top_tan[np.isfinite(b.col_top_tan)].size)
+    assert np.isnan(bottom.col_top_tan).all() or np.isnan(top.col_top_tan).all()
+    by_row = {bool(np.isnan(b.col_top_tan).all()): b for b in (top, bottom)}
+    assert np.isfinite(by_row[True].col_bottom_tan).all()      # the top one: its bottom seen
+    assert np.isnan(by_row[False].col_bottom_tan).all()        # the bottom one: cut there
+
+
 def test_a_new_palette_builds_its_lookup(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(colour, "_LUT_CACHE", {})           # as on a first frame
     img = np.array([[[0, 0, 255], [255, 0, 0], [0, 255, 0]]], np.uint8)
@@ -123,9 +136,29 @@ def test_noisy_walls_give_it_from_fitted_lines() -> None:
 
 
 def test_no_walls_in_view_no_correction() -> None:
+    assert fit_heading_correction(np.ones(3), ANGLES[:4], 90.0, AXES) is None   # sizes differ
     far = np.full(ANGLES.size, np.inf)
     assert wall_heading_correction(far, ANGLES, 90.0, AXES) == 0.0
     assert fit_heading_correction(far, ANGLES, 90.0, AXES) is None
+
+
+def test_openings_carry_the_stretches_ahead_of_each_way_on() -> None:
+    from perception.compass import turn_index
+    from perception.openings import detect_openings
+    r = scan(0.0, 2.25, 90.0)                               # the T's junction, facing north
+    out = detect_openings(r, ANGLES, 0.0)
+    assert out.openings_deg == (-90.0, 90.0, 180.0) and len(out.ahead) == 3
+    arms = dict(zip(out.openings_deg, out.ahead))
+    assert arms[180.0] == ()                                # the way back: not judged here
+    for turn in (-90.0, 90.0):
+        st = arms[turn]
+        assert st and st[0].start_m == 0.0 and all(a.end_m == b.start_m for a, b in zip(st, st[1:]))
+        # Masks in the heading's frame: the arm's own direction is open all along it.
+        assert 1.0 < st[-1].end_m <= 2.0 + 1e-9
+        assert st[0].open_mask == 0b1010100 and st[0].open_mask & (1 << turn_index(turn))
+    corridor = detect_openings(scan(0.0, 1.25, 90.0), ANGLES, 0.0)
+    assert corridor.openings_deg == (0.0, 180.0) and corridor.ahead[1] == ()
+    assert corridor.ahead[0][0].open_mask == 0b10001        # ahead and back only
 
 
 def test_the_exact_offset_is_found_across_the_45_degree_wrap() -> None:

@@ -113,7 +113,10 @@ def test_general_and_node_learning_by_hand() -> None:
     assert wg.nodes[0].weights[3] == pytest.approx(0.04 * delta)
     assert wg.nodes[0].traces[3] == pytest.approx(0.6)
     v_prev = float(wg.critic @ (a / 4))
-    assert wg.reinforce(-0.05, b) == pytest.approx(-0.05 - v_prev)   # failure: no V(s')
+    w1 = float(wg.nodes[0].weights[3])
+    d2 = wg.reinforce(-0.05, b)
+    assert d2 == pytest.approx(-0.05 - v_prev)                      # failure: no V(s')
+    assert wg.nodes[0].weights[3] == pytest.approx(w1 + 0.04 * d2 * 0.6)   # weights add up
 
 
 def test_normalised_steps_divide_by_x_dot_x() -> None:

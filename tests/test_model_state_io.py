@@ -78,6 +78,9 @@ def test_a_fresh_agent_round_trips_with_no_graph(tmp_path: Path) -> None:
 
 def test_the_meta_file_names_its_kind_and_version(tmp_path: Path) -> None:
     _trained().save(tmp_path)
+    with np.load(tmp_path / "model.npz") as data:       # arrays named by their paper module
+        assert {"PathIntFDL.weights", "PlaceCellL.colsum", "LandmarksFDL2.weights",
+                "asl.actors", "wg.critic", "drl.anchor"} <= set(data.files)
     meta = json.loads((tmp_path / "model.json").read_text())
     assert meta["format_version"] == 2 and meta["kind"] == "tamwg-mj agent"
     assert meta["landmarks"] == list(NAMES) and meta["params"]["lesion"] == "none"
