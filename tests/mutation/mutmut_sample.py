@@ -9,10 +9,10 @@ The choice depends only on the name, so every run and every machine tests the sa
 and `--every 1` is the whole run. Run from the repository root (mutmut reads pyproject.toml).
 Not part of the test suite.
 
-Each run's kills are kept in mutants/kills.json with a hash of their source file: adding
+Each run's kills are kept in .mutants/kills.json with a hash of their source file: adding
 tests cannot un-kill a mutant, but changing mutmut's test selection makes it forget every
 verdict, so a later run tests only the mutants not yet killed, and the report counts the kept
-kills. Delete mutants/ after removing or weakening a test.
+kills. Delete .mutants/ after removing or weakening a test.
 """
 
 from __future__ import annotations
@@ -23,10 +23,13 @@ import json
 import os
 import subprocess
 import sys
+import tomllib
 from collections import Counter
 from pathlib import Path
 
-MUTANTS = Path("mutants")
+# mutmut's folder, as pyproject.toml names it ([tool.mutmut] mutants_dir).
+MUTANTS = Path(tomllib.loads(Path("pyproject.toml").read_text(encoding="utf-8"))
+               .get("tool", {}).get("mutmut", {}).get("mutants_dir", "mutants"))
 KILLS = MUTANTS / "kills.json"
 # The packages quoted in docs/mutation.md, by the prefix of their mutant names.
 PACKAGES = (("model core", "tamwg_mj.model."), ("perception", "perception."),
