@@ -124,3 +124,45 @@ def test_the_intact_rat_runs_to_what_it_lacks_and_tam_alone_cannot_tell():
     for seed in (0, 1):
         assert _last_sessions_rate(seed, "none") >= 0.9
         assert _last_sessions_rate(seed, "wg") <= 0.7
+
+
+def test_each_drives_expectation_counts_by_its_level_over_the_strongest():
+    """RE_WG = sum over drives of level / strongest level x that drive's expectation."""
+    params = ModelParams(drives=("hunger", "thirst"))
+    agent = TamWgAgent(params, ("red",), (-1.0, 1.0, -1.0, 1.0), 0)
+    maze = MazeConfig()
+    world = KinematicWorld(maze, 0.2)
+    world.start_trial(food_xy=None, start_pose=maze.start_pose)
+    agent.reset_trial(maze.start_pose[:2], {"hunger": 0.2, "thirst": 0.8})
+    seen = []
+    real = agent.WorldGraphL.expectations
+    agent.WorldGraphL.expectations = lambda pcl, w=None: seen.append(w) or real(pcl, w)
+    agent.step(world.sense().percept, maze.start_pose)
+    assert seen[0] == pytest.approx({"hunger": 0.25, "thirst": 1.0}, rel=1e-3)
+
+
+def test_water_in_sight_is_a_stimulus_as_strong_as_thirst():
+    from tamwg_mj.model.motivation import MotivationalS
+    from tamwg_mj.model.params import ActionParams, TAMParams
+
+    m = MotivationalS(ActionParams(noise_tam=0.0, noise_wg=0.0), TAMParams(), WGParams(), 2.0,
+                      np.random.default_rng(0))
+    args = ([0, 90, -90], 2, np.zeros(8), np.zeros(8), None, 0.9)
+    assert not m(*args).st.any()
+    assert not m(*args, water_bearing=-90.0).st.any()          # thirst 0 by default
+    st = m(*args, water_bearing=-90.0, thirst_level=0.5).st
+    assert st.max() == pytest.approx(ActionParams().stimulus_gain * 0.5)
+
+
+def test_merged_nodes_keep_each_drives_stronger_weights():
+    wg = WorldGraphL(WGParams(), 400, ("thirst",))
+    a = _pat(range(0, 100))
+    wg.update(a, 2, True, (0.0, 0.0))
+    wg.mark(0, a)
+    wg.update(_pat(range(300, 400)), 0, True, (0.3, 0.4))
+    wg.nodes[1].patterns[2] = a.copy()
+    wg.nodes[0].drive_weights["thirst"][:] = [0.1, 0, 0, 0, 0, 0, 0, 0]
+    wg.nodes[1].drive_weights["thirst"][:] = [0, 0.4, 0, 0, 0, 0, 0, 0.2]
+    wg.reset_trial()
+    assert wg.update(a, 2, True, (0.0, 0.0)) == 0 and wg.merges == 1
+    assert list(wg.nodes[0].drive_weights["thirst"]) == [0.1, 0.4, 0, 0, 0, 0, 0, 0.2]
