@@ -127,3 +127,19 @@ def test_garbage_degrades_to_a_flagged_partial_percept(images, scan):
     blind = perceive(images, CAMS, object(), [1, 2], SCENE)
     assert blind.openings_deg == () and blind.landmarks == ()
     assert any(f.startswith("ranges_") for f in blind.flags), blind.flags
+
+
+def test_water_is_seen_in_its_own_colour_only_when_looked_for(scan):
+    """A rat with a thirst drive looks for water (cyan) as for food: the two sightings stay
+    apart, each at its own bearing."""
+    from perception.colour import WATER_COLOUR
+
+    wx, wy = MAZE.food_xy("right")
+    objs = synth.maze_objects(MAZE, "left") + [
+        synth.Cylinder(wx, wy, MAZE.food_radius, MAZE.food_height, synth.rgb255(WATER_COLOUR))]
+    frames = synth.render_rig(CAMS, POSE, objs, MAZE)
+    thirsty = perceive(frames, CAMS, *scan, scene_spec(MAZE, RobotConfig(), water=True))
+    assert thirsty.food is not None and abs(thirsty.food.bearing_deg - 90.0) < 1.5
+    assert thirsty.water is not None and abs(thirsty.water.bearing_deg + 90.0) < 1.5
+    assert thirsty.water.distance_m == pytest.approx(1.5, rel=0.1)
+    assert perceive(frames, CAMS, *scan, SCENE).water is None     # no thirst: not looked for
