@@ -166,3 +166,23 @@ def test_merged_nodes_keep_each_drives_stronger_weights():
     wg.reset_trial()
     assert wg.update(a, 2, True, (0.0, 0.0)) == 0 and wg.merges == 1
     assert list(wg.nodes[0].drive_weights["thirst"]) == [0.1, 0.4, 0, 0, 0, 0, 0, 0.2]
+
+
+def test_a_thirsty_rat_saved_and_loaded_keeps_its_thirst_and_its_water_map(tmp_path):
+    params = ModelParams(drives=("hunger", "thirst"))
+    maze = MazeConfig()
+    a = TamWgAgent(params, ("red", "blue", "yellow"), maze.layout_maze.bounds, 3)
+    world = KinematicWorld(maze, 0.2)
+    world.start_trial(food_xy=None, start_pose=maze.start_pose, water_xy=maze.food_xy("right"))
+    a.reset_trial(maze.start_pose[:2], {"hunger": 0.1, "thirst": 0.9})
+    for _ in range(6):
+        d = a.step(world.sense().percept, world.pose)
+        world.act(d)
+    a.WorldGraphL.nodes[0].drive_weights["thirst"][3] = 0.25     # a learnt value to carry
+    a.save(tmp_path / "m")
+    b = TamWgAgent(params, ("red", "blue", "yellow"), maze.layout_maze.bounds, 99)
+    b.load(tmp_path / "m")
+    assert b.Thirst.hunger == a.Thirst.hunger
+    assert b.WorldGraphL.nodes[0].drive_weights["thirst"][3] == 0.25
+    assert np.array_equal(b.WorldGraphL.drive_critic["thirst"], a.WorldGraphL.drive_critic["thirst"])
+    assert np.array_equal(b.WorldGraphL.drive_actor["thirst"], a.WorldGraphL.drive_actor["thirst"])
