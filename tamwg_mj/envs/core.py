@@ -14,8 +14,9 @@ Observations (``observations=``, any of):
 ``food_eaten`` (1.0 when the rat ate at this step) is always there: the rat knows it ate.
 Nothing is rendered unless ``images`` or (on the physics robot) ``percept`` is observed.
 
-Reward: 1.0 for the food eaten at this step, else 0 (``reward_terms``). An episode terminates
-when the rat eats or stands in a dead end after a move (the task's ends), and is truncated at a
+Reward: 1.0 for the food eaten at this step, and 1.0 for the water drunk (a config with water),
+else 0 (``reward_terms``). The drives are not observed, so a policy here cannot tell a hungry
+rat from a thirsty one. An episode terminates when the rat eats or stands in a dead end after a move (the task's ends), and is truncated at a
 limit (decisions, simulated or wall time, physics steps, instability).
 """
 

@@ -8,8 +8,8 @@ Spaces
     BoundedArray(0, max)}`` (default), ``DiscreteArray(8)``, or ``BoundedArray([heading_deg,
     step_m])`` float32.
 Rewards
-    ``food``: 1.0 at the step the rat eats (``reward_terms`` holds the terms of the last step;
-    they add up to the reward).
+    ``food``: 1.0 at the step the rat eats, ``water``: 1.0 at the step it drinks (a config with
+    water; ``reward_terms`` holds the terms of the last step; they add up to the reward).
 Episodes
     One trial of the protocol; LAST with discount 0 when the rat eats or stands in a dead end,
     LAST with discount 1 at a limit (a truncation). ``seed`` makes everything reproducible.

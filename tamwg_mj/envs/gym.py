@@ -11,7 +11,8 @@ Spaces
     Action (``action=``): ``Dict(direction=Discrete(8), step_m=Box(0, max))`` (default),
     ``Discrete(8)`` (the model's step length), or ``Box([heading_deg, step_m])`` float32.
 Rewards
-    ``info["reward_food"]``: 1.0 when the rat eats; the reward is the sum of the terms.
+    ``info["reward_food"]``: 1.0 when the rat eats; ``info["reward_water"]``: 1.0 when it
+    drinks (a config with water); the reward is the sum of the terms.
 Episodes
     One trial of the protocol. ``terminated`` when the rat eats or stands in a dead end,
     ``truncated`` at a limit (decisions, time, physics steps). ``reset(seed=...)`` starts
@@ -20,7 +21,7 @@ Episodes
     probe does. ``info["trial"]`` says which trial of the protocol it is, and at the end
     ``info["record"]`` holds the trial's line of trials.jsonl.
 Version history
-    v0: first version.
+    v0: first version; the ``water`` reward term (0 without water) added with hunger and thirst.
 """
 
 from __future__ import annotations
