@@ -28,6 +28,8 @@ from tamwg_mj.model.params import ModelParams
 FdlBackend = Literal["numba", "numpy"]
 MAX_SEED = 2**63 - 1        # what a TOML integer (and so a run config's seed) can hold
 FDL_BACKENDS: tuple[str, ...] = get_args(FdlBackend)
+ControlBackend = Literal["numba", "python"]
+CONTROL_BACKENDS: tuple[str, ...] = get_args(ControlBackend)
 
 
 @dataclass(frozen=True)
@@ -198,6 +200,7 @@ class RunConfig:
     seed: int = 0                  # every random draw of the run follows from it
     world: Literal["physics", "kinematic"] = "physics"  # physics: MuJoCo robot; kinematic: NSL-like reference
     fdl_backend: FdlBackend = "numba"  # feature detector layers: compiled, or the numpy reference
+    control_backend: ControlBackend = "numba"  # the physics robot's turn and move loops: compiled, or the Python reference
     checkpoint_every_s: float = 5.0  # wall seconds between checkpoints (and at each phase's end and the run's); 0: after every trial
     activity: bool = False         # write every decision's model activity to the run folder's activity/ (Parquet, one file per trial)
     maze: MazeConfig = field(default_factory=MazeConfig)
@@ -218,6 +221,8 @@ class RunConfig:
                 f"must be 'physics' or 'kinematic', got {self.world!r}")
         require(self.fdl_backend in FDL_BACKENDS, "fdl_backend",
                 f"must be one of {FDL_BACKENDS}, got {self.fdl_backend!r}")
+        require(self.control_backend in CONTROL_BACKENDS, "control_backend",
+                f"must be one of {CONTROL_BACKENDS}, got {self.control_backend!r}")
         require(isinstance(self.checkpoint_every_s, (int, float)) and
                 0.0 <= self.checkpoint_every_s <= 86400.0, "checkpoint_every_s",
                 f"must be 0-86400 s, got {self.checkpoint_every_s!r}")

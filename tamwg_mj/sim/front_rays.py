@@ -39,7 +39,7 @@ class FrontRays:
         self._local = np.array(local)
         self._bearings = np.asarray(bearings_deg, dtype=float)
         self._body = int(model.cam_bodyid[self._cam[0]]) if self._cam else -1
-        self._cones: dict[tuple[float, float], tuple[np.ndarray, list]] = {}
+        self._cones: dict[tuple, tuple] = {}
 
     def _cone(self, bearing_deg: float, cone_deg: float) -> tuple[np.ndarray, list]:
         """The cone's bearings and, per camera, (camera id, its rays' local directions,
@@ -55,6 +55,20 @@ class FrontRays:
                 groups.append((cam, self._local[rays], np.empty(rays.size),
                                np.empty(rays.size, dtype=np.int32)))
             self._cones[key] = (self._bearings[idx], groups)
+        return self._cones[key]
+
+    def packed(self, bearing_deg: float, cone_deg: float) -> tuple[np.ndarray, ...]:
+        """The cone's rays as flat arrays for the compiled move loop (sim/drive_loops.py):
+        each camera's id, where its rays start (and the end), the rays' local directions
+        and their bearings, in ``cast``'s order."""
+        key = ("packed", float(bearing_deg), float(cone_deg))
+        if key not in self._cones:
+            bearings, groups = self._cone(float(bearing_deg), float(cone_deg))
+            cams = np.array([g[0] for g in groups], dtype=np.int64)
+            starts = np.cumsum([0] + [len(g[1]) for g in groups]).astype(np.int64)
+            local = np.concatenate([g[1] for g in groups]) if groups else np.zeros((0, 3))
+            self._cones[key] = (cams, starts, np.ascontiguousarray(local, dtype=float),
+                                np.ascontiguousarray(bearings, dtype=float))
         return self._cones[key]
 
     def cast(self, model: mujoco.MjModel, data: mujoco.MjData, bearing_deg: float,

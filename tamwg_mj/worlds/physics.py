@@ -57,9 +57,15 @@ class PhysicsWorld:
         maze = cfg.maze if maze is None else maze
         self.world = World(maze, cfg.robot)
         self._path: list[tuple[float, float, float, float]] = []
-        self.executor = MotionExecutor(self.world, cfg.controller,
-                                       wheel_base_m=cfg.robot.wheel_base,
-                                       on_control=self._trace)
+        if cfg.control_backend == "numba":
+            from tamwg_mj.sim.compiled_executor import CompiledExecutor
+            self.executor: MotionExecutor = CompiledExecutor(
+                self.world, cfg.controller, wheel_base_m=cfg.robot.wheel_base,
+                on_path=self._trace_rows)
+        else:
+            self.executor = MotionExecutor(self.world, cfg.controller,
+                                           wheel_base_m=cfg.robot.wheel_base,
+                                           on_control=self._trace)
         self.fault_rng = np.random.default_rng(np.random.SeedSequence([cfg.seed, 0, 0xFA]))
         self.slip = OdometrySlip(cfg.faults.wheel_slip)
         self.timer = StageTimer()
@@ -86,6 +92,10 @@ class PhysicsWorld:
     def _trace(self, obs) -> None:
         """Keep the true pose of every control period (Sensed.path), for the recording."""
         self._path.append((obs.sim_time_s, *self.world.true_pose))
+
+    def _trace_rows(self, rows: np.ndarray) -> None:
+        """The compiled executor's path rows (sim time, x, y, yaw), as _trace keeps them."""
+        self._path.extend(map(tuple, rows.tolist()))
 
     def sense(self) -> Sensed:
         t0 = time.perf_counter()
