@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from perception.compass import N_DIRECTIONS, turn_index
+from perception.numeric import pairs
 
 LOOKAHEAD_M = 2.0      # how far along a direction the stretches are judged
 SAMPLE_M = 0.04        # spacing of the judged positions
@@ -43,10 +44,8 @@ class Visible:
 
     def __init__(self, angles_deg: np.ndarray, ranges: np.ndarray) -> None:
         a = np.asarray(angles_deg, dtype=float)
-        r = np.where(np.isfinite(ranges), ranges, 0.0)
-        order = np.argsort(a)
-        self.a = np.radians(a[order])
-        self.r = r[order]
+        order, self.a = _sorted_fan(a.tobytes(), a.shape)
+        self.r = np.where(np.isfinite(ranges), ranges, 0.0)[order]
         # [r[n - 1], r[0] .. r[n - 1], r[0]]: index hi and hi + 1 are rays hi - 1 and hi, mod n
         self._r_wrapped = np.concatenate([self.r[-1:], self.r, self.r[:1]])
 
@@ -60,6 +59,18 @@ class Visible:
         hi = np.searchsorted(self.a, ang)          # the rays either side: hi - 1, hi (mod n)
         reach = np.minimum(self._r_wrapped[hi], self._r_wrapped[hi + 1])
         return dist + VIEW_MARGIN_M < reach
+
+
+@functools.lru_cache(maxsize=8)
+def _sorted_fan(angles_raw: bytes, shape: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """The order that sorts a fan's angles (float64 bytes) and the sorted angles in radians
+    (read-only); cached: a fan's rays keep their angles from scan to scan."""
+    a = np.frombuffer(angles_raw).reshape(shape)
+    order = np.argsort(a)
+    rad = np.radians(a[order])
+    order.flags.writeable = False
+    rad.flags.writeable = False
+    return order, rad
 
 
 @dataclass(frozen=True)
@@ -132,18 +143,28 @@ def seen_clearances(positions: np.ndarray, visible: Visible, offset_deg: float,
     way (up to its depth, ``depths``; beyond it, inf). The centre line of the band is what must have been
     seen: the near side of a side corridor hides behind the corner until the rat is in the
     junction, while its middle and far wall show from a step before."""
+    k = len(positions)
+    rows = np.repeat(np.arange(k), N_DIRECTIONS)
+    cols = np.tile(np.arange(N_DIRECTIONS), k)
+    return _seen_at(positions, rows, cols, visible, offset_deg, depths).reshape(k, N_DIRECTIONS)
+
+
+def _seen_at(positions: np.ndarray, rows: np.ndarray, cols: np.ndarray, visible: Visible,
+             offset_deg: float, depths: np.ndarray) -> np.ndarray:
+    """``seen_clearances`` at the entries (``rows``, ``cols``) only, flat: each entry's
+    samples are the same sums, so the values are those of the full table."""
     c, s = math.cos(math.radians(-offset_deg)), math.sin(math.radians(-offset_deg))
     t = depths[:, None] * _SEEN_FRAC[None, :]                            # 8 x T
-    # K x 8 x T sample points of every band's centre line, in the snapped frame, then in the
+    # E x T sample points of the bands' centre lines, in the snapped frame, then in the
     # robot frame. (A lateral offset of 0 x the normal would only turn a -0.0 into 0.0, and
     # none arises: no component of t x u is -0.0, so no sum with it is.)
-    qx = positions[:, 0][:, None, None] + (t * _U[:, 0][:, None])[None]
-    qy = positions[:, 1][:, None, None] + (t * _U[:, 1][:, None])[None]
-    unseen = ~visible.sees(qx * c - qy * s, qx * s + qy * c)             # K x 8 x T
-    first_unseen = np.minimum.reduce(np.broadcast_to(t, unseen.shape), axis=2, where=unseen,
-                                     initial=np.inf)
+    qx = positions[rows, 0][:, None] + (t * _U[:, 0][:, None])[cols]
+    qy = positions[rows, 1][:, None] + (t * _U[:, 1][:, None])[cols]
+    unseen = ~visible.sees(qx * c - qy * s, qx * s + qy * c)             # E x T
+    t = t[cols]
+    first_unseen = np.minimum.reduce(t, axis=1, where=unseen, initial=np.inf)
     # (inf - the finite step stays inf: none seen unseen, the way is seen to its depth)
-    return first_unseen - t[:, 0][None, :]
+    return first_unseen - t[:, 0]
 
 
 # The eight directions' unit vectors, and where along a band its centre line is
@@ -172,28 +193,30 @@ def stretches_along(clearances: Clearances, turn_deg: float, free_m: float, body
     k = turn_index(turn_deg)
     depths, widths = _bands(depth, body_m, k)
     walls = clearances(positions, widths)
-    m = masks(walls, depths)
-    known = np.ones(len(s), dtype=bool)
+    open_ = walls >= depths[None, :]
     if visible is not None:
-        seen = masks(np.minimum(walls, seen_clearances(positions, visible, offset_deg, depths)),
-                     depths)
+        # Open only as far as seen (``masks`` of the least of the walls' and the seen
+        # clearances): only the entries the walls leave open need the look.
+        rows, cols = open_.nonzero()
+        open_[rows, cols] = _seen_at(positions, rows, cols, visible, offset_deg,
+                                     depths) >= depths[cols]
+    m = open_ @ _BIT_WEIGHTS
+    known = [True] * len(s)
+    if visible is not None:
         # Unknown: open by the walls with room to spare, but not seen (a wall right at the
         # depth hides the band's end behind itself: that is closed, not unknown).
-        clearly_open = masks(walls, depths + KNOWN_MARGIN_M)
-        known = (clearly_open & ~seen) == 0
-        m = seen
-    # Python scalars for the walk (float arithmetic is the same as numpy's, minus its cost).
-    s, m, known = s.tolist(), m.tolist(), known.tolist()
+        known = ((masks(walls, depths + KNOWN_MARGIN_M) & ~m) == 0).tolist()
+    # The walk from one change of mask to the next, on Python scalars (float arithmetic is
+    # the same as numpy's, minus its cost).
+    begins = [0, *((m[1:] != m[:-1]).nonzero()[0] + 1).tolist()]
+    s, m = s.tolist(), m.tolist()
     out = []
-    begin = 0
-    for i in range(1, len(s) + 1):
-        if i == len(s) or m[i] != m[begin]:
-            end = s[i - 1] if i == len(s) else (s[i - 1] + s[i]) / 2
-            last = i == len(s)
-            start = s[begin] if begin == 0 else (s[begin - 1] + s[begin]) / 2
-            out.append(Stretch(start, end, m[begin], bounded=(not last) or wall_limited,
-                               known=all(known[begin:i])))
-            begin = i
+    for begin, i in zip(begins, begins[1:] + [len(s)]):
+        end = s[i - 1] if i == len(s) else (s[i - 1] + s[i]) / 2
+        last = i == len(s)
+        start = s[begin] if begin == 0 else (s[begin - 1] + s[begin]) / 2
+        out.append(Stretch(start, end, m[begin], bounded=(not last) or wall_limited,
+                           known=all(known[begin:i])))
     return tuple(out)
 
 
@@ -203,8 +226,7 @@ def scan_clearances(points: np.ndarray, offset_deg: float) -> Clearances:
     does at the robot's own place."""
     c, s_ = math.cos(math.radians(offset_deg)), math.sin(math.radians(offset_deg))
     # Points into the snapped frame (the robot frame is the snapped one turned by -offset).
-    pts = np.column_stack([points[:, 0] * c - points[:, 1] * s_,
-                           points[:, 0] * s_ + points[:, 1] * c])
+    pts = pairs(points[:, 0] * c - points[:, 1] * s_, points[:, 0] * s_ + points[:, 1] * c)
     ux, uy = _U[:, 0], _U[:, 1]
 
     def clear(positions: np.ndarray, widths: np.ndarray) -> np.ndarray:
@@ -218,13 +240,26 @@ def scan_clearances(points: np.ndarray, offset_deg: float) -> Clearances:
         rx = near[None, :, 0] - positions[:, None, 0]          # K x N
         ry = near[None, :, 1] - positions[:, None, 1]
         out = np.empty((len(positions), N_DIRECTIONS))
+        # K x N scratch tables the eight directions share (not a new one per operation)
+        fwd, lat, tmp = np.empty_like(rx), np.empty_like(rx), np.empty_like(rx)
+        blocked, inside = np.empty(rx.shape, bool), np.empty(rx.shape, bool)
         for k in range(N_DIRECTIONS):
-            fwd = rx * ux[k] + ry * uy[k]
-            lat = np.abs(ry * ux[k] - rx * uy[k])
-            blocked = fwd > 0
-            blocked &= lat < widths[k]
+            if ux[k] == 1.0 and uy[k] == 0.0:
+                # Straight along x: rx * 1 + ry * 0 is rx (its sign of zero aside, which
+                # blocks nothing) and |ry * 1 - rx * 0| is |ry|.
+                along = rx
+                np.abs(ry, out=lat)
+            else:
+                along = fwd
+                np.multiply(rx, ux[k], out=fwd)
+                fwd += np.multiply(ry, uy[k], out=tmp)
+                np.multiply(ry, ux[k], out=lat)
+                lat -= np.multiply(rx, uy[k], out=tmp)
+                np.abs(lat, out=lat)
+            np.greater(along, 0, out=blocked)
+            blocked &= np.less(lat, widths[k], out=inside)
             # the least fwd of the blocking points (inf: none), with no masked copy of fwd
-            np.minimum.reduce(fwd, axis=1, where=blocked, initial=np.inf, out=out[:, k])
+            np.minimum.reduce(along, axis=1, where=blocked, initial=np.inf, out=out[:, k])
         return out
 
     return clear

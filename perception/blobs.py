@@ -13,7 +13,7 @@ import cv2
 import numpy as np
 
 from perception.camera import CameraModel, column_geometry, u_to_bearing_deg
-from perception.colour import BLOB_HUE_TOL_DEG, ColourFrame, hue_distance_table
+from perception.colour import BLOB_HUE_TOL_DEG, ColourFrame, hue_distance_table, soft_chroma
 from perception.numeric import median
 
 MIN_AREA_PX = 3
@@ -46,15 +46,21 @@ class Blob:
     fx: float
 
 
-def _coverage(frame: ColourFrame, k: int, y0: int, y1: int, x0: int, x1: int,
-              comp_mask: np.ndarray, keep: np.ndarray) -> np.ndarray:
-    """Soft coverage in [0, 1] of colour k over rows y0:y1, cols x0:x1; 0 off ``keep``."""
-    soft, chroma = frame.soft_chroma(k, y0, y1, x0, x1)
-    core_px = chroma[comp_mask]
+def _coverage(hsv: np.ndarray, hue_match: np.ndarray, comp_mask: np.ndarray,
+              keep: np.ndarray) -> np.ndarray:
+    """Soft coverage in [0, 1] over a window (its HSV pixels, where its hue is the colour's),
+    0 off ``keep``: ``ColourFrame.soft_chroma``'s chroma over the component's core."""
+    soft, cov = soft_chroma(hsv, hue_match)
+    core_px = cov[comp_mask]
     core = median(core_px) if core_px.size else 255.0
     # 10% below the core still counts as full: mild shading must not narrow the blob.
-    # (Chroma is never negative: the clip to [0, 1] is a minimum with 1.)
-    return np.where(soft & keep, np.minimum(chroma / max(0.9 * core, 1.0), 1.0), 0.0)
+    # (Chroma is never negative: the clip to [0, 1] is a minimum with 1, and the product
+    # with the mask is 0.0 off it. All in place: these are the arrays soft_chroma made.)
+    soft &= keep
+    cov /= max(0.9 * core, 1.0)
+    np.minimum(cov, 1.0, out=cov)
+    cov *= soft
+    return cov
 
 
 _CENTRES = np.arange(1100) + 0.5     # index centres, for windows up to the widest image + 2
@@ -67,10 +73,10 @@ def _centres(n: int) -> np.ndarray:
 
 def _edges_1d(cov: np.ndarray) -> tuple[float, float]:
     """Sub-pixel [lo, hi) extent of a step profile from its coverage sums (index units)."""
-    total = float(cov.sum())
+    total = float(np.add.reduce(cov))          # (ndarray.sum, minus its wrapper)
     if total <= 0:
         return 0.0, 0.0
-    mid = float((cov * _centres(cov.size)).sum()) / total
+    mid = float(np.add.reduce(cov * _centres(cov.size))) / total
     return mid - total / 2, mid + total / 2
 
 
@@ -105,8 +111,9 @@ def _blobs(frame: ColourFrame, cam: CameraModel, colour: str, k: int) -> list[Bl
     labels = cv2.copyMakeBorder(labels, 1, 1, 1, 1, cv2.BORDER_CONSTANT, value=0)
     h_img, w_img = mask.shape
     out = []
+    bearings, factors = column_geometry(cam)
     for c in range(1, n):
-        x, y, w, h, area = (int(v) for v in stats[c])
+        x, y, w, h, area = stats[c].tolist()
         if area < MIN_AREA_PX:
             continue
         x, y = x + ox, y + oy
@@ -115,49 +122,53 @@ def _blobs(frame: ColourFrame, cam: CameraModel, colour: str, k: int) -> list[Bl
         wx0, wx1 = max(x - 1, 0), min(x + w + 1, w_img)
         win_comp = labels[wy0 - oy + 1:wy1 - oy + 1, wx0 - ox + 1:wx1 - ox + 1] == c
         comp = win_comp[y - wy0:y - wy0 + h, x - wx0:x - wx0 + w]
-        hue_px = frame.hsv[wy0:wy1, wx0:wx1, 0][win_comp]          # OpenCV hue (deg / 2)
-        if median(hue_distance_table(colour)[hue_px]) > BLOB_HUE_TOL_DEG:
-            continue   # an off-palette hue that merely brushes the tolerance band
+        # The window's planes, copied once: numpy reads a contiguous block faster.
+        hsv = np.ascontiguousarray(frame.hsv[wy0:wy1, wx0:wx1])
+        if median(hue_distance_table(colour)[hsv[..., 0][win_comp]]) > BLOB_HUE_TOL_DEG:
+            continue   # an off-palette hue (OpenCV: deg / 2) that merely brushes the tolerance band
         # Keep only coverage that touches the component (grow it by one pixel).
         grown = cv2.dilate(win_comp.view(np.uint8), _GROW).view(bool)
-        cov = _coverage(frame, k, wy0, wy1, wx0, wx1, win_comp, grown)
+        cov = _coverage(hsv, frame.hue_label[wy0:wy1, wx0:wx1] == k, win_comp, grown)
         # Column extent from the upper half below the rim row: walls hide only the lower part.
         top = y - wy0 + (1 if h > 4 else 0)
         rows = cov[top:max(top + 1, y - wy0 + (h + 1) // 2)]
         # Of those, the rows at full width: off-axis, the rim's perspective slopes over many
         # rows (and the wall line cuts rows obliquely), and those rows are narrower.
-        sums = rows.sum(axis=1)
-        full = sums >= sums.max() - FULL_ROW_TOL_PX
+        # (the sums and maxima below are ndarray.sum's and .max's, minus their wrappers)
+        sums = np.add.reduce(rows, axis=1)
+        full = sums >= np.maximum.reduce(sums) - FULL_ROW_TOL_PX
         if not full.all():
             rows = rows[full]
         # The rows' mean as ndarray.mean takes it (a float64 division by the count).
-        row_mean = rows.sum(axis=0)
+        row_mean = np.add.reduce(rows, axis=0)
         np.true_divide(row_mean, np.intp(len(rows)), out=row_mean, casting="unsafe")
         u_lo, u_hi = _edges_1d(row_mean)
         u_lo, u_hi = u_lo + wx0, u_hi + wx0
         # Per-column top/bottom edges about a reference row inside the patch.
         ref = y - wy0 + h // 2
         in_cols = slice(x - wx0, x - wx0 + w)
-        v_top = (wy0 + ref - cov[:ref].sum(axis=0))[in_cols]
-        v_bot = (wy0 + ref + cov[ref:].sum(axis=0))[in_cols]
+        v_top = (wy0 + ref - np.add.reduce(cov[:ref], axis=0))[in_cols]
+        v_bot = (wy0 + ref + np.add.reduce(cov[ref:], axis=0))[in_cols]
         # tan_elevation at the column centres, its off-axis factor from the camera's table.
-        col_bearing, col_factor = (g[x:x + w] for g in column_geometry(cam))
-        top_tan, bot_tan = ((cam.cy - np.stack([v_top, v_bot]).astype(float)) / cam.fy) / col_factor
+        tans = np.empty((2, w))                           # float64, as astype(float) gives it
+        tans[0], tans[1] = v_top, v_bot
+        np.subtract(cam.cy, tans, out=tans)
+        tans /= cam.fy
+        tans /= factors[x:x + w]
+        top_tan, bot_tan = tans
         if y == 0:
             top_tan[:] = np.nan
         if y + h >= h_img:
             bot_tan[:] = np.nan
         # Columns the patch does not reach at the reference row have no edge there.
         if h > 0:
-            absent = ~comp[h // 2, :]
-            top_tan[absent] = np.nan
-            bot_tan[absent] = np.nan
+            tans[:, ~comp[h // 2, :]] = np.nan
         b_hi, b_lo = u_to_bearing_deg(cam, np.array([u_lo, u_hi])).tolist()
         out.append(Blob(
             camera=cam.name, colour=colour,
             bearing_hi_deg=b_hi, bearing_lo_deg=b_lo,
             cut_hi=x == 0, cut_lo=x + w >= w_img,
-            col_bearing_deg=col_bearing,
+            col_bearing_deg=bearings[x:x + w],
             col_top_tan=top_tan, col_bottom_tan=bot_tan,
             width_px=u_hi - u_lo, height_px=float(h), fill=area / float(w * h), fx=cam.fx))
     return out

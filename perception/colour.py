@@ -71,9 +71,18 @@ class ColourFrame:
     def soft_chroma(self, k: int, y0: int, y1: int, x0: int, x1: int,
                     ) -> tuple[np.ndarray, np.ndarray]:
         """``window`` without the hue: (soft mask of colour k, chroma 0..255)."""
-        sv = self.hsv[y0:y1, x0:x1, 1:].astype(np.float32)
-        soft = (self.hue_label[y0:y1, x0:x1] == k) & (sv[..., 0] >= SOFT_SAT_MIN)
-        return soft, sv[..., 0] * sv[..., 1] / 255.0
+        return soft_chroma(self.hsv[y0:y1, x0:x1], self.hue_label[y0:y1, x0:x1] == k)
+
+
+def soft_chroma(hsv: np.ndarray, hue_match: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(soft mask, chroma 0..255) of HSV pixels where ``hue_match`` (their hue is the
+    colour's): the soft mask also needs SOFT_SAT_MIN of saturation."""
+    sat, val = hsv[..., 1], hsv[..., 2]
+    soft = hue_match & (sat >= SOFT_SAT_MIN)     # (a new mask: the caller's is left alone)
+    # (the float32 product of two bytes is exact: as the product of their float32 copies)
+    chroma = np.multiply(sat, val, dtype=np.float32)
+    chroma /= 255.0
+    return soft, chroma
 
 
 def _hue_lut(colours: tuple[str, ...]) -> np.ndarray:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
@@ -35,10 +36,16 @@ SEAM_MATCH_DEG = 0.5   # camera edges this close are one seam
 def _covered_seams(frames: Mapping[str, np.ndarray], cameras: Sequence[CameraModel],
                    ) -> list[float]:
     """Bearings where a usable camera's left edge meets another usable camera's right edge."""
-    usable = [c for c in cameras if frames.get(c.name) is not None]
+    return list(_seams_of(tuple(c for c in cameras if frames.get(c.name) is not None)))
+
+
+@functools.lru_cache(maxsize=32)
+def _seams_of(usable: tuple[CameraModel, ...]) -> tuple[float, ...]:
+    """``_covered_seams`` of the usable cameras; cached: the rig and its usable cameras
+    recur from frame to frame."""
     lefts = [c.yaw_deg + c.hfov_deg / 2 for c in usable]
     rights = [c.yaw_deg - c.hfov_deg / 2 for c in usable]
-    return [a for a in lefts if any(abs(wrap_deg(a - b)) < SEAM_MATCH_DEG for b in rights)]
+    return tuple(a for a in lefts if any(abs(wrap_deg(a - b)) < SEAM_MATCH_DEG for b in rights))
 
 
 def _uncut_at_seams(c: Candidate, seams: list[float], tol_deg: float) -> Candidate:

@@ -37,7 +37,7 @@ class Candidate:
 
     def column_nearest(self, bearing_deg: float) -> int:
         """Index of the column whose centre is nearest ``bearing_deg``."""
-        return int(np.argmin(np.abs(self.col_bearing_deg - bearing_deg)))
+        return int(np.abs(self.col_bearing_deg - bearing_deg).argmin())
 
 
 def _merge(parts: list[Blob]) -> Candidate:
@@ -47,7 +47,7 @@ def _merge(parts: list[Blob]) -> Candidate:
         arrays = [getattr(p, attr) for p in parts]
         return arrays[0] if len(arrays) == 1 else np.concatenate(arrays)
 
-    order = np.argsort(joined("col_bearing_deg"))
+    order = joined("col_bearing_deg").argsort()
     cat = lambda attr: joined(attr)[order]  # noqa: E731
     fx = max(p.fx for p in parts)
     return Candidate(

@@ -60,7 +60,7 @@ def _edge_cue(c: Candidate, bearing: float, rise: float, r: float,
     tans = c.col_top_tan if top else -c.col_bottom_tan
     j = c.column_nearest(bearing)
     t = tans[j]
-    if not np.isfinite(t) or t <= 1e-4:
+    if not math.isfinite(t) or t <= 1e-4:
         return None
     d = rise / t + r
     sigma = rise / (t * t) * (PX_SIGMA_EDGE / c.fx)

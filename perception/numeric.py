@@ -17,10 +17,19 @@ def median(x: np.ndarray) -> float:
     if n == 0:
         return float("nan")
     h = n // 2
-    p = np.partition(x, (h, n - 1) if n % 2 else (h - 1, h, n - 1))   # NaN sort last
+    p = x.copy()                                   # np.partition's copy, minus its wrapper
+    p.partition((h, n - 1) if n % 2 else (h - 1, h, n - 1))           # NaN sort last
     if p[n - 1] != p[n - 1]:
         return float("nan")
     return float(p[h]) if n % 2 else float((p[h - 1] + p[h]) / 2)
+
+
+def pairs(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """``np.column_stack([x, y])`` of two 1-D arrays, minus its checks."""
+    out = np.empty((len(x), 2), np.result_type(x, y))
+    out[:, 0] = x
+    out[:, 1] = y
+    return out
 
 
 def ahead_by(x: np.ndarray, s: int) -> np.ndarray:

@@ -27,12 +27,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from perception.ahead import (Visible, direction_depths, direction_half_widths, scan_clearances,
-                             stretches_along)
+from perception.ahead import Visible, _bands, scan_clearances, stretches_along
 from perception.compass import TURNS_DEG, turn_index
-from perception.numeric import ahead_by
-from perception.wall_lines import straighten_ranges
-from perception.walls import AXES, densify_views
+from perception.numeric import ahead_by, pairs
+from perception.wall_lines import straighten_scan
+from perception.walls import AXES, densify_scan, snapped_scan
 
 # A direction is open when a robot-wide band along it is free for at least this far: 0.9
 # corridor widths, so that in any corridor only its two ways are open (the sides and the
@@ -77,16 +76,16 @@ class OpeningScan:
 
 def clean_scan(ranges: np.ndarray, angles_deg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Sorted angles (deg) and ranges, NaN where a reading is unusable or a spike."""
-    return _clean_scan(ranges, angles_deg)[:2]
+    angles, filt, _ = _clean_scan(ranges, angles_deg)
+    return angles.copy(), filt
 
 
 def _clean_scan(ranges: np.ndarray, angles_deg: np.ndarray,
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``clean_scan`` and the order that sorts the rays by angle."""
-    r = np.asarray(ranges, dtype=float).ravel()
-    a = (np.asarray(angles_deg, dtype=float).ravel() + 180.0) % 360.0 - 180.0
-    order = np.argsort(a)
-    a, r = a[order], r[order]
+    """``clean_scan`` and the order that sorts the rays by angle (the angles and the order
+    are the fan's cached arrays: read-only)."""
+    a, order = _fan_order(np.asarray(angles_deg, dtype=float).ravel().tobytes())
+    r = np.asarray(ranges, dtype=float).ravel()[order]
     r = np.where(np.isfinite(r) & (r > MIN_RANGE_M) & (r < MAX_RANGE_M), r, np.nan)
     # Each reading with its neighbours either side (circular, as np.roll would give them).
     med = _nanmedian_rows(r[_window_index(r.size)].T)
@@ -96,6 +95,18 @@ def _clean_scan(ranges: np.ndarray, angles_deg: np.ndarray,
     # far walls seen at a grazing angle change range fast from ray to ray.
     spike = med - r > SPIKE_ABS_M + SPIKE_REL * med
     return a, np.where(np.isnan(r) | spike, np.nan, r), order
+
+
+@functools.lru_cache(maxsize=8)
+def _fan_order(angles_raw: bytes) -> tuple[np.ndarray, np.ndarray]:
+    """A fan's angles (float64 bytes) wrapped to [-180, 180) and sorted, and the order that
+    sorts them; cached: a fan's rays keep their angles from scan to scan."""
+    a = (np.frombuffer(angles_raw) + 180.0) % 360.0 - 180.0
+    order = np.argsort(a)
+    a = a[order]
+    a.flags.writeable = False
+    order.flags.writeable = False
+    return a, order
 
 
 @functools.lru_cache(maxsize=8)
@@ -169,12 +180,12 @@ def refine_axis_offset(ranges: np.ndarray, angles_deg: np.ndarray, guess_deg: fl
     a = np.asarray(angles_deg, dtype=float).ravel()
     if r.size != a.size or r.size < 3:
         return None
-    order = np.argsort((a + 180.0) % 360.0 - 180.0)
+    order = _fan_order(a.tobytes())[1]              # by (a + 180.0) % 360.0 - 180.0
     a, r = a[order], r[order]
     # No spike filter: a spike breaks the three points' line, so it is never used.
     ok = np.isfinite(r) & (r > MIN_RANGE_M) & (r < MAX_RANGE_M)
     rad = np.radians(a[ok])
-    pts = np.column_stack([r[ok] * np.cos(rad), r[ok] * np.sin(rad)])
+    pts = pairs(r[ok] * np.cos(rad), r[ok] * np.sin(rad))
     if len(pts) < 3:
         return None
     nxt = ahead_by(pts, 1)
@@ -182,7 +193,8 @@ def refine_axis_offset(ranges: np.ndarray, angles_deg: np.ndarray, guess_deg: fl
     d2 = ahead_by(pts, 2) - nxt
     a1, a2 = np.arctan2(d1[:, 1], d1[:, 0]), np.arctan2(d2[:, 1], d2[:, 0])
     l1, l2 = np.hypot(*d1.T), np.hypot(*d2.T)
-    straight = np.abs(np.angle(np.exp(1j * (a2 - a1)))) < np.radians(0.5)
+    turn = np.exp(1j * (a2 - a1))                    # its angle: np.angle's arctan2
+    straight = np.abs(np.arctan2(turn.imag, turn.real)) < np.radians(0.5)
     short = (l1 < WALL_PAIR_MAX_M) & (l2 < WALL_PAIR_MAX_M) & (l1 > 1e-4)
     near = np.hypot(pts[:, 0], pts[:, 1]) < ORIENTATION_REACH_M
     use = straight & short & near
@@ -194,9 +206,9 @@ def refine_axis_offset(ranges: np.ndarray, angles_deg: np.ndarray, guess_deg: fl
     keep = np.abs(dev) <= span_deg
     if not keep.any():
         return None
-    order = np.argsort(dev[keep])
+    order = dev[keep].argsort()
     w = l1[use][keep][order]
-    cum = np.cumsum(w)
+    cum = w.cumsum()
     median = float(dev[keep][order][int(np.searchsorted(cum, cum[-1] / 2))])
     # Trust it only when several walls' pieces agree (noisy ranges break that: no reading).
     if np.count_nonzero(np.abs(dev[keep] - median) <= COMPASS_AGREE_DEG) < COMPASS_MIN_AGREE:
@@ -230,9 +242,10 @@ def _sectors_valid(angles: np.ndarray, valid: np.ndarray, directions_deg: list[f
     valid (SECTOR_MIN_VALID)?"""
     d = np.asarray(directions_deg, dtype=float)[:, None]
     near = np.abs((angles - d + 180.0) % 360.0 - 180.0) <= SECTOR_HALF_DEG
-    n_near = near.sum(axis=1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        share = (near & valid).sum(axis=1) / n_near      # as valid[near].mean(): count / n
+    n_near = np.add.reduce(near, axis=1)               # (ndarray.sum, minus its wrapper)
+    # as valid[near].mean(): count / n (where there are rays: the others are not valid)
+    share = np.divide(np.add.reduce(near & valid, axis=1), n_near, out=np.zeros(len(d)),
+                      where=n_near > 0)
     return (n_near > 0) & (share >= SECTOR_MIN_VALID)
 
 
@@ -247,6 +260,10 @@ def _forward(angles: np.ndarray, ranges: np.ndarray) -> float:
     if a.min() <= 0.0 <= a.max():
         return float(np.interp(0.0, a, r))
     return float(r[int(np.argmin(np.abs(a)))])
+
+
+# Each turn's direction index (the order of TURNS_DEG).
+_TURN_KS = [turn_index(turn) for turn in TURNS_DEG]
 
 
 def detect_openings(ranges: np.ndarray | None, angles_deg: np.ndarray | None,
@@ -268,31 +285,31 @@ def detect_openings(ranges: np.ndarray | None, angles_deg: np.ndarray | None,
         return OpeningScan((), (), 0.0, 0.0, ("ranges_invalid",))
     angles, filt, by_angle = _clean_scan(r, a_in)
     valid = np.isfinite(filt)
-    if valid.sum() < 3:
+    if np.count_nonzero(valid) < 3:
         return OpeningScan((), (), 0.0, 0.0, ("ranges_invalid",))
     # (count / size is the bool mean numpy takes, without its wrapper)
     flags = ("ranges_partial",) if (1.0 - np.count_nonzero(valid) / valid.size) > PARTIAL_FRACTION \
         else ()
     if axis_offset is None:
         rad = np.radians(angles[valid])
-        points = np.column_stack([filt[valid] * np.cos(rad), filt[valid] * np.sin(rad)])
+        points = pairs(filt[valid] * np.cos(rad), filt[valid] * np.sin(rad))
         offset = axis_offset_deg(points, filt[valid])
     else:
         offset = float(axis_offset)
     # Noisy readings onto the walls they hit (clean scans are left as they are): noise
     # across a wall would otherwise poke into the bands tested below.
-    filt = straighten_ranges(angles, filt, offset, wall_dirs_deg)
+    scan = snapped_scan(angles, filt, offset)
+    straight = straighten_scan(scan, filt, wall_dirs_deg)
+    if straight is not filt:
+        filt, scan = straight, snapped_scan(angles, straight, offset)
     # Band tests against the walls rebuilt between the rays, not just the sparse points.
-    dense, seen = densify_views(angles, filt, offset, wall_dirs_deg, ahead_step_m=AHEAD_FILL_M)
-    depths = direction_depths(depth)
-    widths = direction_half_widths(half_width)
+    dense, seen = densify_scan(scan, angles, offset, wall_dirs_deg, ahead_step_m=AHEAD_FILL_M)
+    depths, widths = _bands(depth, half_width, 0)
     directions = [turn - offset for turn in TURNS_DEG]
-    ks = [turn_index(turn) for turn in TURNS_DEG]
     sector_ok = _sectors_valid(angles, valid, directions)
-    bands = band_clearances(dense, [math.radians(d) for d in directions],
-                            [widths[k] for k in ks])
+    bands = band_clearances(dense, [math.radians(d) for d in directions], widths[_TURN_KS])
     turns, clear = [], []
-    for turn, k, ok, c in zip(TURNS_DEG, ks, sector_ok, bands.tolist()):
+    for turn, k, ok, c in zip(TURNS_DEG, _TURN_KS, sector_ok, bands.tolist()):
         if ok and c >= depths[k]:
             turns.append(180.0 if turn == -180.0 else float(turn))
             clear.append(c)

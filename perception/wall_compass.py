@@ -18,6 +18,7 @@ import math
 import numpy as np
 
 from perception.compass import axis_offset
+from perception.numeric import pairs
 from perception.openings import MAX_RANGE_M, MIN_RANGE_M, ORIENTATION_REACH_M, refine_axis_offset
 from perception.wall_lines import BIN_M, MIN_LINE_POINTS, find_lines, fit_lines, rotate
 
@@ -44,7 +45,7 @@ def _scan_points(ranges: np.ndarray, angles_deg: np.ndarray) -> np.ndarray:
     ok = np.isfinite(r) & np.isfinite(a) & (r > MIN_RANGE_M) & \
         (r < min(MAX_RANGE_M, ORIENTATION_REACH_M))
     t = np.radians(a[ok])
-    return np.column_stack([r[ok] * np.cos(t), r[ok] * np.sin(t)])
+    return pairs(r[ok] * np.cos(t), r[ok] * np.sin(t))
 
 
 def _scores(points: np.ndarray, devs_deg: np.ndarray, dirs_deg: tuple[float, ...]) -> np.ndarray:

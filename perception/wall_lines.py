@@ -19,7 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from perception.numeric import median
+from perception.numeric import median, pairs
+from perception.walls import snapped_scan
 
 BIN_M = 0.05              # vote bins across a wall (range noise up to ~5 cm)
 MIN_LINE_POINTS = 6       # a wall line needs this many points ...
@@ -39,8 +40,7 @@ MIN_ELONGATION = 2.5      # ... and spread this many times further along than ac
 def rotate(points: np.ndarray, deg: float) -> np.ndarray:
     """The points turned counter-clockwise by ``deg``."""
     c, s = math.cos(math.radians(deg)), math.sin(math.radians(deg))
-    return np.column_stack([points[:, 0] * c - points[:, 1] * s,
-                            points[:, 0] * s + points[:, 1] * c])
+    return pairs(points[:, 0] * c - points[:, 1] * s, points[:, 0] * s + points[:, 1] * c)
 
 
 def _best_line(across: np.ndarray, along: np.ndarray, free: np.ndarray) -> np.ndarray | None:
@@ -156,11 +156,15 @@ def straighten_ranges(angles_deg: np.ndarray, ranges: np.ndarray, offset_deg: fl
     noisy scans moved onto the wall line each one hit; clean scans (noise under ``NOISY_M``)
     and readings on no line come back as they are. ``offset_deg``: robot heading minus the
     snapped heading; ``wall_dirs_deg``: the walls' directions in the snapped frame."""
-    ok = np.flatnonzero(np.isfinite(ranges))
-    if len(ok) < 2 * MIN_LINE_POINTS:
+    return straighten_scan(snapped_scan(angles_deg, ranges, offset_deg), ranges, wall_dirs_deg)
+
+
+def straighten_scan(scan: tuple[np.ndarray, np.ndarray, np.ndarray], ranges: np.ndarray,
+                    wall_dirs_deg: tuple[float, ...]) -> np.ndarray:
+    """``straighten_ranges`` of the fan's ``snapped_scan`` (one the caller already has)."""
+    a, _, snapped = scan
+    if len(a) < 2 * MIN_LINE_POINTS:
         return ranges
-    a = np.radians(angles_deg[ok] + offset_deg)           # snapped frame
-    snapped = np.column_stack([ranges[ok] * np.cos(a), ranges[ok] * np.sin(a)])
     if _clean(snapped):
         return ranges
     dirs = tuple(sorted({float(d) % 180.0 for d in wall_dirs_deg}))
@@ -170,6 +174,7 @@ def straighten_ranges(angles_deg: np.ndarray, ranges: np.ndarray, offset_deg: fl
     if fit is None or fit.sigma_m < NOISY_M or abs(fit.dev_deg) > MAX_TURN_DEG:
         return ranges
     out = ranges.copy()
+    ok = np.flatnonzero(np.isfinite(ranges))
     for d, members, kept, centre in fit.lines:
         if not _is_wall(rotate(snapped[members[kept]], -(d + fit.dev_deg))):
             continue

@@ -17,11 +17,12 @@ the heading offset is known, scan points fall on lines along those directions, a
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
 
-from perception.numeric import ahead_by, median
+from perception.numeric import ahead_by, median, pairs
 
 LINE_TOL_M = 0.03        # points this close in x (or y) lie on one wall line (noise ~1 cm)
 LINE_SLOPE = 0.3         # ... and the pair runs this close to parallel to that line
@@ -49,13 +50,8 @@ def _line_kinds(pts: np.ndarray, dirs: tuple[float, ...]) -> list[float | None]:
     """For every pair of neighbouring points (i, i + 1): the wall direction (deg) of a line
     through both (they lie close to one, and the pair runs along it: two close points either
     side of a corner do not), or None."""
-    return _kinds_of(_line_codes(pts, dirs), dirs)
-
-
-def _kinds_of(codes: np.ndarray, dirs: tuple[float, ...]) -> list[float | None]:
-    """``_line_codes`` as ``_line_kinds`` gives them (-1 -> None)."""
-    table = [*dirs, None]
-    return [table[c] for c in codes.tolist()]
+    table = [*dirs, None]                            # code -1 -> None
+    return [table[c] for c in _line_codes(pts, dirs).tolist()]
 
 
 def _line_codes(pts: np.ndarray, dirs: tuple[float, ...]) -> np.ndarray:
@@ -63,8 +59,8 @@ def _line_codes(pts: np.ndarray, dirs: tuple[float, ...]) -> np.ndarray:
     d = ahead_by(pts, 1) - pts
     dx, dy = d[:, 0], d[:, 1]
     codes = np.full(len(pts), -1)
-    undecided = np.ones(len(pts), dtype=bool)
-    for index, k in enumerate(dirs):
+    # The last direction first: a pair close to lines of two directions keeps the first's.
+    for index, k in reversed(list(enumerate(dirs))):
         if k == 90.0:
             off, run = np.abs(dx), np.abs(dy)
         elif k == 0.0:
@@ -72,9 +68,9 @@ def _line_codes(pts: np.ndarray, dirs: tuple[float, ...]) -> np.ndarray:
         else:
             ux, uy = _unit(k)
             off, run = np.abs(dx * -uy + dy * ux), np.abs(dx * ux + dy * uy)
-        hit = undecided & (off <= LINE_TOL_M) & (off <= LINE_SLOPE * run)
+        hit = off <= LINE_TOL_M
+        hit &= off <= LINE_SLOPE * run
         codes[hit] = index
-        undecided &= ~hit
     return codes
 
 
@@ -113,10 +109,10 @@ def _extend(p: np.ndarray, kind: float | None, ray: float, reach: float) -> np.n
         t = (p[0] * uy - p[1] * ux) / denom
     else:
         return None
-    end = np.array([t * c, t * s])
-    if t <= 0 or np.hypot(*(end - p)) > reach:
+    end = (t * c, t * s)
+    if t <= 0 or _dist(end, p) > reach:
         return None
-    return end
+    return np.array(end)
 
 
 def densify(angles_deg: np.ndarray, ranges: np.ndarray, offset_deg: float,
@@ -137,39 +133,78 @@ def densify_views(angles_deg: np.ndarray, ranges: np.ndarray, offset_deg: float,
     """(``densify``'s points, the points for looking ahead): the second view does not run
     walls on at occlusion edges (a far wall seen at a grazing angle, run on, would cross the
     way ahead) and fills the walls ``ahead_step_m`` apart."""
+    return densify_scan(snapped_scan(angles_deg, ranges, offset_deg), angles_deg, offset_deg,
+                        wall_dirs_deg, ahead_step_m)
+
+
+def snapped_scan(angles_deg: np.ndarray, ranges: np.ndarray, offset_deg: float,
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The valid readings (``ranges`` not NaN) in the snapped frame: their angles (radians),
+    ranges and points (N x 2)."""
     ok = np.isfinite(ranges)
-    a = np.radians(angles_deg[ok] + offset_deg)          # snapped frame
+    a = np.radians(angles_deg[ok] + offset_deg)
     r = ranges[ok]
-    pts = np.column_stack([r * np.cos(a), r * np.sin(a)])
+    return a, r, pairs(r * np.cos(a), r * np.sin(a))
+
+
+def densify_scan(scan: tuple[np.ndarray, np.ndarray, np.ndarray], angles_deg: np.ndarray,
+                 offset_deg: float, wall_dirs_deg: tuple[float, ...] = AXES,
+                 ahead_step_m: float = FILL_STEP_M) -> tuple[np.ndarray, np.ndarray]:
+    """``densify_views`` of the fan's ``snapped_scan`` (one the caller already has)."""
+    a, r, pts = scan
     n = len(pts)
     if n < 4:
         return _to_robot(pts, offset_deg), _to_robot(pts, offset_deg)
-    spacing = median(np.diff(np.sort(np.radians(angles_deg))))
+    spacing = _median_spacing(angles_deg)
     if spacing < math.radians(DENSE_SPACING_DEG):   # dense fans leave no room for a hidden corner
         return _to_robot(pts, offset_deg), _to_robot(pts, offset_deg)
     codes = _line_codes(pts, wall_dirs_deg)                  # of pair (i, i + 1)
-    kinds = _kinds_of(codes, wall_dirs_deg)
     gaps = (ahead_by(a, 1) - a) % (2 * math.pi)              # of pair (i, i + 1)
     pair = gaps <= MAX_GAP_FACTOR * spacing                  # no hole between the two rays
     on_wall = pair & (codes >= 0)
+    legs, corners, runs_on = _across_gaps(pts.tolist(), a.tolist(), r.tolist(), gaps.tolist(),
+                                          codes.tolist(), [*wall_dirs_deg, None],
+                                          (pair & ~on_wall).nonzero()[0].tolist())
     # Segments to fill, in the order of their first ray (a corner's two legs in turn): the
     # pairs on one wall in one go, the few others (corners, occlusion edges) one by one.
-    keys = [np.flatnonzero(on_wall) * 2]
-    seg_a, seg_b = [pts[on_wall]], [ahead_by(pts, 1)[on_wall]]
-    corners, runs_on = [], []                       # corner points; (near point, end) of run-ons
-    for i in np.flatnonzero(pair & ~on_wall).tolist():
+    keys = np.concatenate([on_wall.nonzero()[0] * 2, np.array([k for k, _, _ in legs], int)])
+    order = keys.argsort(kind="stable")
+    wall_a = np.concatenate([pts[on_wall], _rows([p for _, p, _ in legs])])[order]
+    wall_b = np.concatenate([ahead_by(pts, 1)[on_wall], _rows([q for _, _, q in legs])])[order]
+    run_a, run_b = _rows([p for p, _ in runs_on]), _rows([e for _, e in runs_on])
+    # Both views' fills in one pass: the walls and run-ons FILL_STEP_M apart, then the walls
+    # again ahead_step_m apart; and every point into the robot frame in one pass.
+    n_fine = len(wall_a) + len(run_a)
+    steps = np.empty(n_fine + len(wall_a))
+    steps[:n_fine], steps[n_fine:] = FILL_STEP_M, ahead_step_m
+    fill, per = _fill_runs(np.concatenate([wall_a, run_a, wall_a]),
+                           np.concatenate([wall_b, run_b, wall_b]), steps)
+    n_dense = int(np.add.reduce(per[:n_fine]))
+    ends = _rows(corners + [e for _, e in runs_on])
+    rot = _to_robot(np.concatenate([pts, fill, ends]), offset_deg)
+    pts, fill, ends = rot[:n], rot[n:n + len(fill)], rot[n + len(fill):]
+    return (np.concatenate([pts, fill[:n_dense], ends]),
+            np.concatenate([pts, fill[n_dense:], ends[:len(corners)]]))
+
+
+def _across_gaps(pts: list, a: list, r: list, gaps: list, codes: list, kinds: list,
+                 firsts: list[int]) -> tuple[list, list, list]:
+    """For the neighbouring pairs (i, i + 1), i in ``firsts``, not on one wall (as plain
+    floats: a few per scan): the corner legs (key, start, end), the corners, and the run-ons
+    (near point, end). ``kinds[codes[i]]`` is pair i's wall direction (``_line_kinds``)."""
+    n = len(pts)
+    legs, corners, runs_on = [], [], []
+    for i in firsts:
         j = (i + 1) % n
         gap = gaps[i]
-        before, after = kinds[i - 1], kinds[j]
+        before, after = kinds[codes[i - 1]], kinds[codes[j]]
         reach = CORNER_REACH * max(r[i], r[j]) * gap + LINE_TOL_M
         corner = None
         if before is not None and after is not None and before != after:
             corner = _corner(pts[i], before, pts[j], after)
         if corner is not None and _between(math.atan2(corner[1], corner[0]), a[i], a[j]) \
-                and max(np.hypot(*(corner - pts[i])), np.hypot(*(corner - pts[j]))) <= reach:
-            keys.append(np.array([2 * i, 2 * i + 1]))
-            seg_a.append(np.array([pts[i], corner]))
-            seg_b.append(np.array([corner, pts[j]]))
+                and max(_dist(corner, pts[i]), _dist(corner, pts[j])) <= reach:
+            legs += [(2 * i, pts[i], corner), (2 * i + 1, corner, pts[j])]
             corners.append(corner)
             continue
         # An occlusion edge: the nearer wall ends somewhere in the unseen sector. Unknown is
@@ -180,23 +215,36 @@ def densify_views(angles_deg: np.ndarray, ranges: np.ndarray, offset_deg: float,
         # Only a wall seen at three points is run on: two points always line up with some
         # wall direction within LINE_TOL_M by chance (likelier the more directions there
         # are), and that chance line, run on, would cross the unseen sector.
-        if kind is None or kind != (kinds[i - 2] if near == i else kinds[(j + 1) % n]):
+        if kind is None or kind != kinds[codes[i - 2] if near == i else codes[(j + 1) % n]]:
             continue
         turn = math.remainder(ray - a[near], 2 * math.pi)
         end = _extend(pts[near], kind, a[near] + EXTEND_FRACTION * turn, reach)
         if end is not None:
             runs_on.append((pts[near], end))
-    order = np.argsort(np.concatenate(keys), kind="stable")
-    wall_a, wall_b = np.concatenate(seg_a)[order], np.concatenate(seg_b)[order]
-    run_a = np.asarray([p for p, _ in runs_on], dtype=float).reshape(-1, 2)
-    run_b = np.asarray([e for _, e in runs_on], dtype=float).reshape(-1, 2)
-    dense = np.concatenate([pts, _fill_between(np.concatenate([wall_a, run_a]),
-                                               np.concatenate([wall_b, run_b]), FILL_STEP_M),
-                            np.asarray(corners + [e for _, e in runs_on]).reshape(-1, 2)])
-    ahead = np.concatenate([pts, _fill_between(wall_a, wall_b, ahead_step_m),
-                            np.asarray(corners).reshape(-1, 2)])
-    both = _to_robot(np.concatenate([dense, ahead]), offset_deg)     # one pass for the two
-    return both[:len(dense)], both[len(dense):]
+    return legs, corners, runs_on
+
+
+def _rows(points: list) -> np.ndarray:
+    """The points as an (N, 2) array (also when there are none)."""
+    return np.asarray(points, dtype=float).reshape(-1, 2)
+
+
+def _dist(p, q) -> float:
+    """|p - q| as ``np.hypot`` gives it."""
+    return float(np.hypot(p[0] - q[0], p[1] - q[1]))
+
+
+def _median_spacing(angles_deg: np.ndarray) -> float:
+    """The median gap (radians) between the fan's sorted rays: cached, a fan's rays keep
+    their angles from scan to scan."""
+    angles_deg = np.asarray(angles_deg)
+    return _spacing_of(angles_deg.dtype.str, angles_deg.shape, angles_deg.tobytes())
+
+
+@functools.lru_cache(maxsize=16)
+def _spacing_of(dtype: str, shape: tuple[int, ...], raw: bytes) -> float:
+    angles_deg = np.frombuffer(raw, dtype=dtype).reshape(shape)
+    return median(np.diff(np.sort(np.radians(angles_deg))))
 
 
 def _fill(segments: list, step: float) -> np.ndarray:
@@ -210,20 +258,27 @@ def _fill(segments: list, step: float) -> np.ndarray:
 
 def _fill_between(a: np.ndarray, b: np.ndarray, step: float) -> np.ndarray:
     """``_fill`` of the segments from the rows of ``a`` to those of ``b``."""
+    return _fill_runs(a, b, step)[0]
+
+
+def _fill_runs(a: np.ndarray, b: np.ndarray, step: float | np.ndarray,
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """``_fill_between`` (``step`` may be one per segment) and each segment's point count."""
     if len(a) == 0:
-        return np.empty((0, 2))
+        return np.empty((0, 2)), np.zeros(0, dtype=int)
     d = b - a
     n = np.ceil(np.hypot(d[:, 0], d[:, 1]) / step).astype(int)
     per = np.maximum(n - 1, 0)
-    total = int(per.sum())
+    total = int(np.add.reduce(per))
     if total == 0:
-        return np.empty((0, 2))
+        return np.empty((0, 2)), per
     # Point m of a segment (m = 1 .. n - 1) lies at m / n of the way along it.
-    m = np.arange(1, total + 1) - np.repeat(np.cumsum(per) - per, per)
-    t = (m / np.repeat(n, per))[:, None]
-    return np.repeat(a, per, axis=0) + t * np.repeat(d, per, axis=0)
+    # (the methods: np.repeat's and np.cumsum's results, minus their wrappers)
+    m = np.arange(1, total + 1) - (per.cumsum() - per).repeat(per)
+    t = (m / n.repeat(per))[:, None]
+    return a.repeat(per, axis=0) + t * d.repeat(per, axis=0), per
 
 
 def _to_robot(pts: np.ndarray, offset_deg: float) -> np.ndarray:
     c, s = math.cos(math.radians(-offset_deg)), math.sin(math.radians(-offset_deg))
-    return np.column_stack([pts[:, 0] * c - pts[:, 1] * s, pts[:, 0] * s + pts[:, 1] * c])
+    return pairs(pts[:, 0] * c - pts[:, 1] * s, pts[:, 0] * s + pts[:, 1] * c)

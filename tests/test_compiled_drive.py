@@ -145,3 +145,22 @@ def test_a_physics_run_has_the_same_trials_with_either_backend(tmp_path):
         lines[backend] = trial_lines(tmp_path / backend)
     assert lines["numba"] == lines["python"] and len(lines["numba"]) >= 6
     assert not math.isnan(np.mean([t["sim_time_s"] for t in lines["numba"]]))
+
+
+def test_the_wall_clock_limit_stops_a_motion_inside_the_loop():
+    """A turn that never settles (a 600 s timeout): only the wall-clock deadline ends it,
+    within the motion, as World.step's own check does."""
+    import time
+
+    with World() as world:
+        world.reset(seed=0)
+        ex = CompiledExecutor(world, wheel_base_m=world.robot.wheel_base)
+        ex.config = dataclasses.replace(ex.config, heading_tol_deg=1e-9, rate_tol_dps=1e-9,
+                                        turn_timeout_s=600.0)
+        world.set_limits(deadline=time.perf_counter() + 0.2)
+        t0 = time.perf_counter()
+        with pytest.raises(TrialStopped) as exc:
+            ex.turn(90.0)
+        assert exc.value.outcome == "wall_limit"
+        assert time.perf_counter() - t0 < 5.0
+        assert world.data.time < 600.0

@@ -128,7 +128,7 @@ def test_noisy_points_move_onto_their_walls():
 def _exact_rate(straighten: bool, monkeypatch, n: int = 300) -> float:
     import perception.openings as openings
     if not straighten:
-        monkeypatch.setattr(openings, "straighten_ranges", lambda a, r, o, d: r)
+        monkeypatch.setattr(openings, "straighten_scan", lambda scan, r, d: r)
     poses, rng = _poses(T_MAZE, n, seed=6)
     hits = 0
     for x, y, _ in poses:

@@ -20,7 +20,7 @@ from controllers.executor import MotionExecutor, MotionResult
 from tamwg_mj.errors import TrialStopped
 from tamwg_mj.sim import drive_loops as L
 from tamwg_mj.sim._mujoco import mujoco
-from tamwg_mj.sim.mj_calls import addresses
+from tamwg_mj.sim.mj_calls import addresses, clock_address
 from tamwg_mj.sim.world import NOISE_BATCH, World
 
 # The controller config as drive_loops' cp array (its C_* indices, in this order).
@@ -46,12 +46,14 @@ class CompiledExecutor(MotionExecutor):
         self.on_path = on_path
         m, d = world.model, world.data
         step, kin, camlight, ray = addresses()
-        self._fn = np.array([step, kin, camlight, ray, m._address, d._address], dtype=np.int64)
+        self._fn = np.array([step, kin, camlight, ray, m._address, d._address,
+                             clock_address()], dtype=np.int64)
         warn = mujoco.mjtWarning
         self._ip = np.array([world._qadr, world._enc[0], world._enc[1], world._gyro,
                              world._act[0], world._act[1], world._substeps,
                              world._front._body, int(warn.mjWARN_BADQPOS),
-                             int(warn.mjWARN_BADQVEL), int(warn.mjWARN_BADQACC)],
+                             int(warn.mjWARN_BADQVEL), int(warn.mjWARN_BADQACC),
+                             time.CLOCK_MONOTONIC],
                             dtype=np.int64)
         self._clock = np.zeros(1)    # mjData.time, kept by the loops step by step
         self._warn = d.warning.number
@@ -78,8 +80,11 @@ class CompiledExecutor(MotionExecutor):
         noise = np.array(w._noise)
         yaw_end = math.nan if w._yaw_end is None else w._yaw_end
         max_steps = -1 if w._max_steps is None else w._max_steps
+        # The deadline on perf_counter's scale, moved onto the monotonic clock's.
+        deadline = math.inf if w._deadline is None else \
+            w._deadline - time.perf_counter() + time.clock_gettime(time.CLOCK_MONOTONIC)
         io = np.array([*w._odom, *w._enc_prev, yaw_end, w._gyro_last, w.steps_taken,
-                       max_steps, len(noise)], dtype=float)
+                       max_steps, len(noise), deadline], dtype=float)
         self._clock[0] = w.data.time
         return io, noise
 
@@ -95,7 +100,7 @@ class CompiledExecutor(MotionExecutor):
             self.on_path(path[:npath])
 
     def _stopped(self, code: int) -> None:
-        """Raise what World.step raises, and the wall limit its checks would have seen."""
+        """Raise what World.step raises."""
         w = self.world
         if code != L.UNSTABLE and w.data.time != self._clock[0]:
             raise RuntimeError(f"compiled drive loop: its clock {self._clock[0]!r} s is not "
@@ -108,7 +113,7 @@ class CompiledExecutor(MotionExecutor):
             raise TrialStopped("step_limit", f"{w.steps_taken} physics steps")
         if code == L.FULL:
             raise RuntimeError("compiled drive loop: a buffer was sized too small")
-        if w._deadline is not None and time.perf_counter() > w._deadline:
+        if code == L.WALL_LIMIT:
             raise TrialStopped("wall_limit", "the trial's wall-clock limit passed")
 
     def _periods(self, limit_s: float) -> int:

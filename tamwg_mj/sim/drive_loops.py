@@ -17,24 +17,27 @@ import math
 import numba
 import numpy as np
 
-from tamwg_mj.sim.mj_calls import call_md, call_multiray
+from tamwg_mj.sim.mj_calls import call_clock, call_md, call_multiray
 
-# fn: addresses of mj_step, mj_kinematics, mj_camlight, mj_multiRay, the mjModel, the mjData
-F_STEP, F_KIN, F_CAMLIGHT, F_RAY, F_M, F_D = range(6)
-# ip: the state's addresses and the period's length
-I_QADR, I_ENC0, I_ENC1, I_GYRO, I_ACT0, I_ACT1, I_NSUB, I_BODY, I_WQPOS, I_WQVEL, I_WQACC = \
-    range(11)
+# fn: addresses of mj_step, mj_kinematics, mj_camlight, mj_multiRay, the mjModel, the mjData,
+# clock_gettime
+F_STEP, F_KIN, F_CAMLIGHT, F_RAY, F_M, F_D, F_CLOCK = range(7)
+# ip: the state's addresses, the period's length, the monotonic clock's id
+(I_QADR, I_ENC0, I_ENC1, I_GYRO, I_ACT0, I_ACT1, I_NSUB, I_BODY, I_WQPOS, I_WQVEL, I_WQACC,
+ I_CLOCK_ID) = range(12)
 # wp: the robot's constants and this episode's sensor errors
 W_DT, W_WMAX, W_RADIUS, W_TICK, W_ODO0, W_ODO1, W_BIAS, W_SIGMA, W_BASE = range(9)
-# io: the World's odometry state, read and written back
-O_X, O_Y, O_TH, O_ENC_L, O_ENC_R, O_YAW_END, O_GYRO, O_STEPS, O_MAX_STEPS, O_NOISE = range(10)
+# io: the World's odometry state, read and written back; the wall-clock deadline (monotonic
+# clock seconds, inf for none)
+(O_X, O_Y, O_TH, O_ENC_L, O_ENC_R, O_YAW_END, O_GYRO, O_STEPS, O_MAX_STEPS, O_NOISE,
+ O_DEADLINE) = range(11)
 # cp: the controller config, in ControllerConfig's field order
 (C_TURN_KP, C_TURN_KD, C_HOLD_KP, C_HOLD_KD, C_MAX_RATE, C_HEAD_TOL, C_RATE_TOL, C_SETTLE,
  C_CRUISE, C_MIN_SPEED, C_ACCEL, C_DIST_KP, C_DIST_TOL, C_STOP_DIST, C_RANGE_EVERY, C_CONE,
  C_STALL_S, C_STALL_M, C_STALL_DEG, C_TURN_TIMEOUT, C_MOVE_FACTOR, C_MOVE_MARGIN) = range(22)
 
 # What a loop returns first: how it ended.
-DONE, TIMEOUT, BLOCKED, WALL, STALLED, STEP_LIMIT, UNSTABLE, FULL = range(8)
+DONE, TIMEOUT, BLOCKED, WALL, STALLED, STEP_LIMIT, UNSTABLE, FULL, WALL_LIMIT = range(9)
 _OK = -1
 ACTIVE_TURN_DPS = 10.0     # controllers.executor._ACTIVE_TURN_DPS
 MJ_MAXVAL = 1e10           # mujoco.mjMAXVAL: the rays' cutoff
@@ -117,7 +120,17 @@ def _period(fn, ip, wp, io, qpos, qvel, ctrl, clock, warn, noise,
         return UNSTABLE
     if io[O_MAX_STEPS] >= 0 and io[O_STEPS] > io[O_MAX_STEPS]:
         return STEP_LIMIT
+    if io[O_DEADLINE] < math.inf and _now(fn, ip) > io[O_DEADLINE]:
+        return WALL_LIMIT
     return _OK
+
+
+@numba.njit(cache=True, nogil=True)
+def _now(fn, ip) -> float:
+    """The monotonic clock (s), as World._check_limits reads perf_counter each period."""
+    ts = np.zeros(2, dtype=np.int64)
+    call_clock(fn[F_CLOCK], ip[I_CLOCK_ID], ts.ctypes.data)
+    return ts[0] + ts[1] * 1e-9
 
 
 @numba.njit(cache=True, nogil=True)

@@ -59,6 +59,27 @@ def call_multiray(typingctx, fn, m, d, pnt, vec, body, geomid, dist, nray, cutof
     return sig, codegen
 
 
+@intrinsic
+def call_clock(typingctx, fn, clock_id, out):
+    """``int clock_gettime(clockid_t, struct timespec*)`` into ``out`` (two int64)."""
+    sig = types.intp(types.intp, types.intp, types.intp)
+
+    def codegen(context, builder, signature, args):
+        i32 = ir.IntType(32)
+        fnty = ir.FunctionType(i32, [i32, _I8P])
+        f = builder.inttoptr(args[0], fnty.as_pointer())
+        rc = builder.call(f, [builder.trunc(args[1], i32), builder.inttoptr(args[2], _I8P)])
+        return builder.sext(rc, ir.IntType(64))
+    return sig, codegen
+
+
+def clock_address() -> int:
+    """clock_gettime in this process's C library: the compiled loops read the clock that
+    ``time.clock_gettime(time.CLOCK_MONOTONIC)`` reads, for the trial's wall-clock limit."""
+    libc = ctypes.CDLL(None)
+    return ctypes.cast(libc.clock_gettime, ctypes.c_void_p).value
+
+
 @functools.lru_cache(maxsize=1)
 def _library() -> ctypes.CDLL:
     here = os.path.dirname(mujoco.__file__)
