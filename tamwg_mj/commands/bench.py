@@ -161,7 +161,8 @@ def main(args: argparse.Namespace) -> int:
     stages["other"] = max(0.0, wall - sum(stages.values()))
     totals = summary["totals"]
     out = {
-        "world": cfg.world, "fdl_backend": cfg.fdl_backend, "seed": cfg.seed,
+        "world": cfg.world, "fdl_backend": cfg.fdl_backend,
+        "control_backend": cfg.control_backend, "seed": cfg.seed,
         "trials": totals["trials"],
         "decisions": totals["decisions"], "startup_s": round(startup, 3),
         "wall_time_s": round(wall, 3),
