@@ -164,3 +164,27 @@ def test_the_wall_clock_limit_stops_a_motion_inside_the_loop():
         assert exc.value.outcome == "wall_limit"
         assert time.perf_counter() - t0 < 5.0
         assert world.data.time < 600.0
+
+
+def test_a_bad_control_backend_is_one_line_naming_the_key(write_toml, capsys, tmp_path):
+    from tamwg_mj.cli import main
+
+    path = write_toml('control_backend = "cuda"\n')
+    assert main(["run", "--quiet", "--config", str(path), "--out", str(tmp_path / "o")]) == 2
+    assert not (tmp_path / "o").exists()
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "control_backend" in err[0] and "python" in err[0], err
+
+
+def test_compiled_loops_that_cannot_load_say_how_to_run_without_them(monkeypatch):
+    from tamwg_mj.config.run import load_run_config
+    from tamwg_mj.errors import UserError
+    from tamwg_mj.sim import compiled_executor
+    from tamwg_mj.worlds.physics import PhysicsWorld
+
+    def missing() -> int:
+        raise OSError("no clock_gettime")
+
+    monkeypatch.setattr(compiled_executor, "clock_address", missing)
+    with pytest.raises(UserError, match='control_backend = "python"'):
+        PhysicsWorld(load_run_config(None))

@@ -18,6 +18,7 @@ from perception.wall_compass import wall_heading_correction
 from tamwg_mj.config.maze import MazeConfig
 from tamwg_mj.config.robot import RobotConfig
 from tamwg_mj.config.run import RunConfig
+from tamwg_mj.errors import UserError
 from tamwg_mj.model.agent import Decision
 from tamwg_mj.worlds.base import ActResult, Sensed
 from tamwg_mj.worlds.faults import OdometrySlip, faulty_images, faulty_ranges
@@ -58,10 +59,7 @@ class PhysicsWorld:
         self.world = World(maze, cfg.robot)
         self._path: list[tuple[float, float, float, float]] = []
         if cfg.control_backend == "numba":
-            from tamwg_mj.sim.compiled_executor import CompiledExecutor
-            self.executor: MotionExecutor = CompiledExecutor(
-                self.world, cfg.controller, wheel_base_m=cfg.robot.wheel_base,
-                on_path=self._trace_rows)
+            self.executor: MotionExecutor = self._compiled_executor()
         else:
             self.executor = MotionExecutor(self.world, cfg.controller,
                                            wheel_base_m=cfg.robot.wheel_base,
@@ -88,6 +86,18 @@ class PhysicsWorld:
         steps = t.max_trial_physics_steps or math.ceil(2 * t.max_trial_sim_s /
                                                        self.cfg.robot.timestep)
         self.world.set_limits(max_steps=steps, deadline=time.perf_counter() + t.max_trial_wall_s)
+
+    def _compiled_executor(self) -> MotionExecutor:
+        """The compiled drive loops, or a one-line error that says how to run without them."""
+        try:
+            from tamwg_mj.sim.compiled_executor import CompiledExecutor
+            return CompiledExecutor(self.world, self.cfg.controller,
+                                    wheel_base_m=self.cfg.robot.wheel_base,
+                                    on_path=self._trace_rows)
+        except (ImportError, OSError, AttributeError) as exc:
+            raise UserError(f"control_backend = \"numba\" cannot run here ({exc}): install "
+                            "numba, or set control_backend = \"python\" in the run config"
+                            ) from None
 
     def _trace(self, obs) -> None:
         """Keep the true pose of every control period (Sensed.path), for the recording."""
