@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from tamwg_mj.cli import main
 from protocols import short_protocol
 
@@ -23,3 +25,20 @@ def test_bench_prints_its_stages_start_up_and_rates(tmp_path, write_toml, capsys
     assert abs(sum(stages.values()) - out["wall_time_s"]) < 0.01
     assert abs(out["sim_s_per_wall_s"] / (out["sim_time_s"] / out["wall_time_s"]) - 1) < 0.01
     assert "floor" not in out                  # the floor is the physics world's
+
+
+@pytest.mark.render
+def test_the_physics_bench_prints_its_floor_and_each_stage_over_its_bare_part(
+        tmp_path, write_toml, capsys):
+    cfg = write_toml(short_protocol(training=1), "short.toml")
+    assert main(["bench", "--config", str(cfg), "--quiet", "--model-steps", "7"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    floor, stages = out["floor"], out["stage_seconds"]
+    assert out["control_backend"] == "numba"
+    assert floor["floor_s"] == pytest.approx(floor["physics_s"] + floor["render_s"], abs=2e-3)
+    assert floor["ratio_to_floor"] == pytest.approx(out["wall_time_s"] / floor["floor_s"],
+                                                    rel=0.01)
+    assert floor["physics_stage_over_bare"] == pytest.approx(
+        stages["physics"] / floor["physics_s"], rel=0.01)
+    assert floor["render_stage_over_bare"] == pytest.approx(
+        stages["render"] / floor["render_s"], rel=0.01)

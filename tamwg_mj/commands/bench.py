@@ -178,7 +178,7 @@ def main(args: argparse.Namespace) -> int:
         "testing_correct_rate": summary["phases"].get("testing", {}).get("correct_rate"),
     }
     if cfg.world == "physics":
-        out["floor"] = _floor(cfg, totals, wall)
+        out["floor"] = _floor(cfg, totals, wall, stages)
     if args.env is not None:
         from tamwg_mj.envs.bench import env_bench
         out["env"] = env_bench(cfg, args.env)
@@ -186,15 +186,23 @@ def main(args: argparse.Namespace) -> int:
     return 0
 
 
-def _floor(cfg: RunConfig, totals: dict, wall: float) -> dict[str, float]:
-    """The run's floor measured here, now (sim/floor.py), and the run's wall time over it."""
+def _floor(cfg: RunConfig, totals: dict, wall: float,
+           stages: dict[str, float]) -> dict[str, float | None]:
+    """The run's floor measured here, now (sim/floor.py), the run's wall time over it, and
+    the physics and render stages each over their own bare part (where the gap is)."""
     from tamwg_mj.sim.floor import run_floor
 
     renders = totals["decisions"] if cfg.perception.cameras else 0
     floor = run_floor(cfg.maze, cfg.robot, totals["sim_time_s"], renders)
+
+    def over(stage: float, bare: float) -> float | None:
+        return round(stage / bare, 3) if bare else None
+
     return {"physics_s": round(floor["physics_s"], 3), "render_s": round(floor["render_s"], 3),
             "floor_s": round(floor["floor_s"], 3),
-            "ratio_to_floor": round(wall / floor["floor_s"], 3) if floor["floor_s"] else None}
+            "ratio_to_floor": over(wall, floor["floor_s"]),
+            "physics_stage_over_bare": over(stages.get("physics", 0.0), floor["physics_s"]),
+            "render_stage_over_bare": over(stages.get("render", 0.0), floor["render_s"])}
 
 
 def _bare(cfg: RunConfig, args: argparse.Namespace) -> dict[str, float]:
