@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 import time
 
+import cv2
 import numpy as np
 
 from controllers.executor import MotionExecutor
@@ -55,6 +56,10 @@ class PhysicsWorld:
         from tamwg_mj.sim.world import World   # the only import of the MuJoCo layer
 
         self.cfg = cfg
+        # OpenCV's pool wakes a second thread for every call: on 160 x 120 frames that cost
+        # more system time than it saved (0.6 s of a default run's 1.5 s of perception), and
+        # a sweep's other seed needs the core. The results do not depend on it.
+        cv2.setNumThreads(1)
         maze = cfg.maze if maze is None else maze
         self.world = World(maze, cfg.robot)
         self._path: list[tuple[float, float, float, float]] = []
