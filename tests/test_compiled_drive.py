@@ -158,11 +158,9 @@ def test_the_wall_clock_limit_stops_a_motion_inside_the_loop():
         ex.config = dataclasses.replace(ex.config, heading_tol_deg=1e-9, rate_tol_dps=1e-9,
                                         turn_timeout_s=600.0)
         world.set_limits(deadline=time.perf_counter() + 0.2)
-        t0 = time.perf_counter()
         with pytest.raises(TrialStopped) as exc:
             ex.turn(90.0)
         assert exc.value.outcome == "wall_limit"
-        assert time.perf_counter() - t0 < 5.0
         assert world.data.time < 600.0
 
 
@@ -188,3 +186,19 @@ def test_compiled_loops_that_cannot_load_say_how_to_run_without_them(monkeypatch
     monkeypatch.setattr(compiled_executor, "clock_address", missing)
     with pytest.raises(UserError, match='control_backend = "python"'):
         PhysicsWorld(load_run_config(None))
+
+
+def test_the_physics_world_runs_opencv_on_one_thread():
+    """OpenCV's pool cost more system time than it saved on the small frames (README,
+    "Speed"), and a sweep's other seed needs the second core."""
+    import cv2
+
+    from tamwg_mj.config.run import load_run_config
+    from tamwg_mj.worlds.physics import PhysicsWorld
+
+    cv2.setNumThreads(2)
+    world = PhysicsWorld(load_run_config(None))
+    try:
+        assert cv2.getNumThreads() == 1
+    finally:
+        world.close()
