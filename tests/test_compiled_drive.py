@@ -202,3 +202,27 @@ def test_the_physics_world_runs_opencv_on_one_thread():
         assert cv2.getNumThreads() == 1
     finally:
         world.close()
+
+
+def test_a_cone_changed_between_moves_is_the_one_read():
+    """The cone's rays are cached per width: a config replaced between moves is read (a
+    cone too narrow to hold a ray, then the default one, before the end wall)."""
+    worlds, (ref, new), _ = _pair()
+    try:
+        for ex in (ref, new):
+            ex.config = dataclasses.replace(ex.config, front_cone_deg=1e-6)
+            ex.execute(90.0, 0.2)
+            ex.config = dataclasses.replace(ex.config, front_cone_deg=10.0)
+        a, b = ref.execute(90.0, 4.0), new.execute(90.0, 4.0)
+        assert a == b and "wall closer" in a.reason
+        assert _state(worlds[0]) == _state(worlds[1])
+    finally:
+        for w in worlds:
+            w.close()
+
+
+def test_the_fork_servers_warm_up_runs_the_compiled_loops():
+    """sweep/warm.py swallows its errors (a seed reports them): call what it calls."""
+    from tamwg_mj.sim.compiled_executor import warm_up
+
+    warm_up()

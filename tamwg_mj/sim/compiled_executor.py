@@ -59,7 +59,7 @@ class CompiledExecutor(MotionExecutor):
         self._warn = d.warning.number
         self._xpos, self._xmat = d.cam_xpos, d.cam_xmat
         self._period_s = world._substeps * world._dt
-        self._rays: dict[float, tuple[np.ndarray, ...]] = {}
+        self._rays: dict[tuple[float, float], tuple[np.ndarray, ...]] = {}
 
     # --- the World's state, in and out ------------------------------------------------------
     def _cp(self) -> np.ndarray:
@@ -145,13 +145,15 @@ class CompiledExecutor(MotionExecutor):
         return MotionResult(_STATUS[code], 0.0, error, 0.0, elapsed, reason)
 
     def _cone(self, bearing: float) -> tuple[np.ndarray, ...]:
-        if bearing not in self._rays:
-            cams, starts, local, bearings = self.world._front.packed(bearing,
-                                                                     self.config.front_cone_deg)
+        """The cone's rays and their buffers, per bearing and cone width (a config may be
+        replaced between motions)."""
+        key = (bearing, float(self.config.front_cone_deg))
+        if key not in self._rays:
+            cams, starts, local, bearings = self.world._front.packed(*key)
             n = bearings.size
-            self._rays[bearing] = (cams, starts, local, bearings, np.empty(3 * n),
-                                   np.empty(n), np.empty(n, dtype=np.int32))
-        return self._rays[bearing]
+            self._rays[key] = (cams, starts, local, bearings, np.empty(3 * n), np.empty(n),
+                               np.empty(n, dtype=np.int32))
+        return self._rays[key]
 
     def move(self, displacement_m: float, heading_deg: float) -> MotionResult:
         c = self.config
