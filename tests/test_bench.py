@@ -35,10 +35,13 @@ def test_the_physics_bench_prints_its_floor_and_each_stage_over_its_bare_part(
     out = json.loads(capsys.readouterr().out)
     floor, stages = out["floor"], out["stage_seconds"]
     assert out["control_backend"] == "numba"
-    assert floor["floor_s"] == pytest.approx(floor["physics_s"] + floor["render_s"], abs=2e-3)
-    assert floor["ratio_to_floor"] == pytest.approx(out["wall_time_s"] / floor["floor_s"],
-                                                    rel=0.01)
-    assert floor["physics_stage_over_bare"] == pytest.approx(
-        stages["physics"] / floor["physics_s"], rel=0.01)
-    assert floor["render_stage_over_bare"] == pytest.approx(
-        stages["render"] / floor["render_s"], rel=0.01)
+    assert floor["floor_s"] == pytest.approx(floor["physics_s"] + floor["render_s"], abs=2e-4)
+    # Each printed ratio is the unrounded quotient; recomputed from printed (4-decimal)
+    # seconds it can differ by the rounding's propagation, plus the ratio's own rounding.
+    for ratio, num, num_half_unit, den in (
+            (floor["ratio_to_floor"], out["wall_time_s"], 5e-4, floor["floor_s"]),
+            (floor["physics_stage_over_bare"], stages["physics"], 5e-5, floor["physics_s"]),
+            (floor["render_stage_over_bare"], stages["render"], 5e-5, floor["render_s"])):
+        assert den > 0
+        slack = (num_half_unit + num / den * 5e-5) / den + 5e-4
+        assert ratio == pytest.approx(num / den, abs=slack)

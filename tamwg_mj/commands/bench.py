@@ -169,7 +169,7 @@ def main(args: argparse.Namespace) -> int:
         "sim_time_s": totals["sim_time_s"],
         "sim_s_per_wall_s": round(totals["sim_time_s"] / wall, 2),
         "ms_per_decision": round(wall / max(totals["decisions"], 1) * 1e3, 3),
-        "stage_seconds": {k: round(v, 3) for k, v in stages.items()},
+        "stage_seconds": {k: round(v, 4) for k, v in stages.items()},
         "stage_share": {k: round(v / wall, 3) for k, v in stages.items()},
         # Part of "other": durable trial lines (write + fsync) and the checkpoints.
         "other_storage_s": {k: round(v, 3) for k, v in sorted(storage.items())},
@@ -198,8 +198,10 @@ def _floor(cfg: RunConfig, totals: dict, wall: float,
     def over(stage: float, bare: float) -> float | None:
         return round(stage / bare, 3) if bare else None
 
-    return {"physics_s": round(floor["physics_s"], 3), "render_s": round(floor["render_s"], 3),
-            "floor_s": round(floor["floor_s"], 3),
+    # Four decimals: a short run's bare renders take a few ms, and three would blur the
+    # ratios a reader recomputes from the printed seconds.
+    return {"physics_s": round(floor["physics_s"], 4), "render_s": round(floor["render_s"], 4),
+            "floor_s": round(floor["floor_s"], 4),
             "ratio_to_floor": over(wall, floor["floor_s"]),
             "physics_stage_over_bare": over(stages.get("physics", 0.0), floor["physics_s"]),
             "render_stage_over_bare": over(stages.get("render", 0.0), floor["render_s"])}
