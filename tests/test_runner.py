@@ -62,3 +62,35 @@ def test_trials_to_criterion():
     assert trials_to_criterion([True] * 5) == 1
     assert trials_to_criterion([False, False, True, True, True, True, True, False]) == 3
     assert trials_to_criterion([True, True, True, True, False]) is None
+
+
+def test_trial_lines_reach_the_disk_before_each_checkpoint_not_after_every_trial(
+        tmp_path, monkeypatch):
+    """kill -9 needs only the flush; a power loss needs the lines a checkpoint counts on disk
+    before the checkpoint: one fsync of trials.jsonl before each checkpoint, none per trial."""
+    import os
+
+    import tamwg_mj.runner.experiment as experiment
+
+    events: list[str] = []
+    real_fsync, real_write = os.fsync, experiment.write_checkpoint
+    lines = tmp_path / "trials.jsonl"
+
+    def fsync(fd):
+        if os.path.realpath(f"/proc/self/fd/{fd}") == str(lines.resolve()):
+            events.append(f"fsync lines={len(lines.read_text().splitlines())}")
+        return real_fsync(fd)
+
+    def write(run_dir, agent, state):
+        events.append(f"checkpoint trials={state.trials_done}")
+        return real_write(run_dir, agent, state)
+
+    monkeypatch.setattr(experiment.os, "fsync", fsync)
+    monkeypatch.setattr(experiment, "write_checkpoint", write)
+    cfg = load_run_config(None, {"world": "kinematic", "checkpoint_every_s": 3600.0})
+    cfg = dataclasses.replace(cfg, phase=(PhaseConfig("habituation", 3, "none"),
+                                          PhaseConfig("training", 3, "left")))
+    run_experiment(cfg, tmp_path)
+    # Two phase ends, two checkpoints: each right after the lines it counts were synced.
+    assert events == ["fsync lines=3", "checkpoint trials=3",
+                      "fsync lines=6", "checkpoint trials=6"]

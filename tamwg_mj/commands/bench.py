@@ -171,7 +171,8 @@ def main(args: argparse.Namespace) -> int:
         "ms_per_decision": round(wall / max(totals["decisions"], 1) * 1e3, 3),
         "stage_seconds": {k: round(v, 4) for k, v in stages.items()},
         "stage_share": {k: round(v / wall, 3) for k, v in stages.items()},
-        # Part of "other": durable trial lines (write + fsync) and the checkpoints.
+        # Part of "other": the trial lines (written and flushed) and the checkpoints (with the
+        # lines' fsync before each).
         "other_storage_s": {k: round(v, 3) for k, v in sorted(storage.items())},
         "storage_ms_per_trial": round(sum(storage.values()) / max(totals["trials"], 1) * 1e3, 2),
         "bare_model_step_ms": _bare(cfg, args),

@@ -237,9 +237,10 @@ def _run_locked(cfg: RunConfig, out_dir: Path, folder: RunFolder, world: TrialWo
                     activity.write_trial(rec)
                 records.append(rec)
                 t0 = time.perf_counter()
+                # Flushed to the OS at once (a reader, or a run killed with kill -9, sees the
+                # line); synced to disk only before the next checkpoint, below.
                 fh.write(_line(rec))
                 fh.flush()
-                os.fsync(fh.fileno())
                 t1 = time.perf_counter()
                 phase_over = protocol.done(rec, agent.WorldGraphL.n_nodes)
                 # A checkpoint costs a few ms per MB of the model's state: one every
@@ -248,10 +249,13 @@ def _run_locked(cfg: RunConfig, out_dir: Path, folder: RunFolder, world: TrialWo
                 # same lines (every draw is seeded by the run and the trial).
                 if phase_over or protocol.finished or \
                         t1 - last_checkpoint >= cfg.checkpoint_every_s:
+                    # The lines the checkpoint counts reach the disk before it does: after a
+                    # power loss a resume finds them all (it redoes any later ones).
+                    os.fsync(fh.fileno())
                     write_checkpoint(out_dir, agent, state)
                     last_checkpoint = time.perf_counter()
                 t2 = time.perf_counter()
-                storage_s["trial_line_fsync"] = storage_s.get("trial_line_fsync", 0.0) + t1 - t0
+                storage_s["trial_lines"] = storage_s.get("trial_lines", 0.0) + t1 - t0
                 storage_s["checkpoint"] = storage_s.get("checkpoint", 0.0) + t2 - t1
                 if on_trial is not None:
                     on_trial(rec)
