@@ -6,20 +6,58 @@ The comments come from the dataclasses' own source (``name: type = default  # co
 
 from __future__ import annotations
 
+import ast
 import dataclasses
+import functools
 import inspect
 import re
+import sys
 from typing import Any, Iterator
 
 _FIELD_RE = re.compile(r"^\s+(\w+)\s*:\s*[^=#]+?(?:=[^#]*)?#\s*(.+)$")
 _CONT_RE = re.compile(r"^\s{20,}#\s*(.+)$")
 
 
+@functools.cache
+def _module_classes(module_name: str) -> tuple[list[str], dict[str, tuple[int, int]]]:
+    """A module's source lines, and each of its classes' qualified name -> (first, last)
+    line, decorators included: one parse a module (``inspect.getsource`` parses the module
+    again for every class it is asked for, 0.1 s of a run's start)."""
+    lines = inspect.getsource(sys.modules[module_name]).splitlines()
+    spans: dict[str, tuple[int, int]] = {}
+
+    def walk(node: ast.AST, prefix: str) -> None:
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, ast.ClassDef):
+                name = prefix + child.name
+                first = min([child.lineno, *(d.lineno for d in child.decorator_list)])
+                spans.setdefault(name, (first, child.end_lineno or child.lineno))
+                walk(child, name + ".")
+    walk(ast.parse("\n".join(lines)), "")
+    return lines, spans
+
+
+def _class_lines(cls: type) -> list[str]:
+    try:
+        lines, spans = _module_classes(cls.__module__)
+    except (OSError, TypeError, KeyError, SyntaxError):
+        spans = {}
+    if cls.__qualname__ not in spans:      # e.g. a class defined in a function
+        return inspect.getsource(cls).splitlines()
+    first, last = spans[cls.__qualname__]
+    return lines[first - 1:last]
+
+
 def field_comments(cls: type) -> dict[str, str]:
     """name -> trailing comment of each field line in the class body."""
+    return dict(_field_comments(cls))
+
+
+@functools.cache
+def _field_comments(cls: type) -> dict[str, str]:
     out: dict[str, str] = {}
     try:
-        lines = inspect.getsource(cls).splitlines()
+        lines = _class_lines(cls)
     except (OSError, TypeError):
         return out
     last = None
