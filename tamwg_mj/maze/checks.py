@@ -16,7 +16,7 @@ from perception.compass import turn_index
 from tamwg_mj.errors import ConfigError
 from tamwg_mj.maze.layout import Maze
 from tamwg_mj.maze.polygons import inside_closed
-from tamwg_mj.maze.rays import open_directions
+from tamwg_mj.maze.rays import open_directions_along
 
 SAMPLE_STEP_M = 0.02      # centre-line sampling when counting corridor places
 MIN_STRETCH_M = 0.06      # a corridor place must be at least this long to count
@@ -119,9 +119,11 @@ def corridor_stretch_m(maze: Maze, a: str, b: str, half_width: float, depths: np
     along = turn_index(math.degrees(math.atan2(uy, ux)))
     corridor = (1 << along) | (1 << ((along + 4) % 8))
     best = run = 0.0
-    for s in np.arange(0.0, length + 1e-9, SAMPLE_STEP_M):
-        x, y = pa.x + s * ux, pa.y + s * uy
-        if open_directions(maze.walls, x, y, half_width, depths, along) == corridor:
+    s = np.arange(0.0, length + 1e-9, SAMPLE_STEP_M)
+    masks = open_directions_along(maze.walls, pa.x + s * ux, pa.y + s * uy, half_width,
+                                  depths, along)
+    for mask in masks:
+        if mask == corridor:
             run += SAMPLE_STEP_M
             best = max(best, run)
         else:

@@ -84,3 +84,20 @@ def open_directions(segments: np.ndarray, x: float, y: float, half_width: float,
     widths = direction_half_widths(half_width, heading_index)
     clear = band_clearances(segments, x, y, np.radians(45.0 * np.arange(8)), widths)
     return int(sum(1 << j for j in range(8) if clear[j] >= depths[(j - heading_index) % 8]))
+
+
+def open_directions_along(segments: np.ndarray, xs: np.ndarray, ys: np.ndarray,
+                          half_width: float, depths: np.ndarray, heading_index: int = 0
+                          ) -> list[int]:
+    """``open_directions`` at each of the points (``xs``, ``ys``), in one pass (the same
+    element-wise arithmetic, so the same masks)."""
+    n = len(xs)
+    if n == 0:
+        return []
+    widths = direction_half_widths(half_width, heading_index)
+    angles = np.radians(45.0 * np.arange(8))
+    clear = band_clearances(segments, np.repeat(np.asarray(xs, float), 8),
+                            np.repeat(np.asarray(ys, float), 8), np.tile(angles, n),
+                            np.tile(widths, n)).reshape(n, 8)
+    need = np.asarray(depths, float)[(np.arange(8) - heading_index) % 8]
+    return ((clear >= need[None, :]) @ (1 << np.arange(8))).tolist()

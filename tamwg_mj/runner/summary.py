@@ -33,13 +33,21 @@ def trials_to_criterion(correct: list[bool], run: int = CRITERION_RUN) -> int | 
 
 
 def package_versions() -> dict[str, str | None]:
-    out: dict[str, str | None] = {}
+    """The versions of the packages a result depends on (None: not installed)."""
+    return dict(_package_versions())
+
+
+@lru_cache(maxsize=1)
+def _package_versions() -> tuple[tuple[str, str | None], ...]:
+    # Read once a process (35 ms: each reads and parses a METADATA file); a sweep's fork
+    # server reads them before it forks its seeds. Installs do not change during a run.
+    out: list[tuple[str, str | None]] = []
     for name in VERSIONED:
         try:
-            out[name] = metadata.version(name)
+            out.append((name, metadata.version(name)))
         except metadata.PackageNotFoundError:
-            out[name] = None
-    return out
+            out.append((name, None))
+    return tuple(out)
 
 
 def expected_nodes(cfg: RunConfig, maze: MazeConfig | None = None) -> int:

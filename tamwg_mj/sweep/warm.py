@@ -32,6 +32,11 @@ def _warm() -> None:
         warm_up()
     except Exception:
         pass
+    try:
+        from tamwg_mj.runner.summary import package_versions
+        package_versions()
+    except Exception:
+        pass
 
 
 try:
