@@ -117,6 +117,20 @@ def test_expected_world_graph_nodes(name):
         CASES[name][1]
 
 
+@pytest.mark.parametrize("name", CASES)
+def test_open_directions_along_a_line_are_those_point_by_point(name):
+    from tamwg_mj.maze.rays import open_directions, open_directions_along
+    maze = maze_of(name).layout_maze
+    rng = np.random.default_rng(len(name))
+    x0, x1, y0, y1 = maze.bounds
+    xs, ys = rng.uniform(x0, x1, 60), rng.uniform(y0, y1, 60)
+    depths = rng.uniform(0.1, 0.8, 8)
+    for heading in (0, 3):
+        assert open_directions_along(maze.walls, xs, ys, 0.12, depths, heading) == \
+            [open_directions(maze.walls, x, y, 0.12, depths, heading) for x, y in zip(xs, ys)]
+    assert open_directions_along(maze.walls, xs[:0], ys[:0], 0.12, depths) == []
+
+
 @pytest.mark.parametrize("name", ["plus", "radial", "multiple_t"])
 def test_kinematic_habituation_builds_the_expected_map(name):
     from tamwg_mj.runner.experiment import run_experiment
