@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from perception.compass import N_DIRECTIONS, turn_index
+from perception.compiled import kernels
 from perception.numeric import pairs
 
 LOOKAHEAD_M = 2.0      # how far along a direction the stretches are judged
@@ -172,6 +173,7 @@ def _seen_at(positions: np.ndarray, rows: np.ndarray, cols: np.ndarray, visible:
 _DIRS = np.radians(45.0 * np.arange(N_DIRECTIONS))
 _U = np.stack([np.cos(_DIRS), np.sin(_DIRS)], axis=1)                   # 8 x 2
 _SEEN_FRAC = np.linspace(1 / 6, 1.0, 6)
+_UX, _UY = np.ascontiguousarray(_U[:, 0]), np.ascontiguousarray(_U[:, 1])
 
 
 def stretches_along(clearances: Clearances, turn_deg: float, free_m: float, body_m: float,
@@ -193,19 +195,12 @@ def stretches_along(clearances: Clearances, turn_deg: float, free_m: float, body
     k = turn_index(turn_deg)
     depths, widths = _bands(depth, body_m, k)
     walls = clearances(positions, widths)
-    open_ = walls >= depths[None, :]
-    if visible is not None:
-        # Open only as far as seen (``masks`` of the least of the walls' and the seen
-        # clearances): only the entries the walls leave open need the look.
-        rows, cols = open_.nonzero()
-        open_[rows, cols] = _seen_at(positions, rows, cols, visible, offset_deg,
-                                     depths) >= depths[cols]
-    m = open_ @ _BIT_WEIGHTS
-    known = [True] * len(s)
-    if visible is not None:
-        # Unknown: open by the walls with room to spare, but not seen (a wall right at the
-        # depth hides the band's end behind itself: that is closed, not unknown).
-        known = ((masks(walls, depths + KNOWN_MARGIN_M) & ~m) == 0).tolist()
+    kern = kernels() if isinstance(visible, Visible) else None
+    if kern is not None:
+        m, known = _seen_masks(kern, positions, walls, visible, offset_deg, depths)
+        known = known.tolist()
+    else:
+        m, known = _seen_masks_numpy(positions, walls, visible, offset_deg, depths)
     # The walk from one change of mask to the next, on Python scalars (float arithmetic is
     # the same as numpy's, minus its cost).
     begins = [0, *((m[1:] != m[:-1]).nonzero()[0] + 1).tolist()]
@@ -220,6 +215,38 @@ def stretches_along(clearances: Clearances, turn_deg: float, free_m: float, body
     return tuple(out)
 
 
+def _seen_masks_numpy(positions: np.ndarray, walls: np.ndarray, visible: Visible | None,
+                      offset_deg: float, depths: np.ndarray) -> tuple[np.ndarray, list[bool]]:
+    """Per position: the mask of the directions open by the walls and, with ``visible``, seen
+    open; and whether it is known (the reference for ``_seen_masks``)."""
+    open_ = walls >= depths[None, :]
+    if visible is not None:
+        # Open only as far as seen (``masks`` of the least of the walls' and the seen
+        # clearances): only the entries the walls leave open need the look.
+        rows, cols = open_.nonzero()
+        open_[rows, cols] = _seen_at(positions, rows, cols, visible, offset_deg,
+                                     depths) >= depths[cols]
+    m = open_ @ _BIT_WEIGHTS
+    known = [True] * len(positions)
+    if visible is not None:
+        # Unknown: open by the walls with room to spare, but not seen (a wall right at the
+        # depth hides the band's end behind itself: that is closed, not unknown).
+        known = ((masks(walls, depths + KNOWN_MARGIN_M) & ~m) == 0).tolist()
+    return m, known
+
+
+def _seen_masks(kern, positions: np.ndarray, walls: np.ndarray, visible: Visible,
+                offset_deg: float, depths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``_seen_masks_numpy`` with a ``Visible``, compiled: the samples of the open entries
+    (``_seen_at``'s sums) and the masks in loops, the bearings and distances by numpy."""
+    c, s = math.cos(math.radians(-offset_deg)), math.sin(math.radians(-offset_deg))
+    t = depths[:, None] * _SEEN_FRAC[None, :]
+    rows, cols, x, y = kern.open_samples(walls, depths, positions, t, _U, c, s)
+    seen = kern.seen_depths(cols, t, np.arctan2(y, x), np.hypot(x, y), visible.a,
+                            visible._r_wrapped, VIEW_MARGIN_M)
+    return kern.stretch_masks(walls, depths, depths + KNOWN_MARGIN_M, rows, cols, seen)
+
+
 def scan_clearances(points: np.ndarray, offset_deg: float) -> Clearances:
     """Clearances judged from scan points (robot frame, N x 2) at hypothetical positions
     (given in the snapped frame): the band along each snapped direction, as ``band_clearance``
@@ -228,10 +255,17 @@ def scan_clearances(points: np.ndarray, offset_deg: float) -> Clearances:
     # Points into the snapped frame (the robot frame is the snapped one turned by -offset).
     pts = pairs(points[:, 0] * c - points[:, 1] * s_, points[:, 0] * s_ + points[:, 1] * c)
     ux, uy = _U[:, 0], _U[:, 1]
+    kern = kernels()
 
     def clear(positions: np.ndarray, widths: np.ndarray) -> np.ndarray:
         if len(positions) == 0:
             return np.zeros((0, N_DIRECTIONS))
+        if kern is not None:
+            near = kern.near_points(pts, positions)
+            return kern.band_table(near, positions, _UX, _UY, widths, True)
+        return clear_numpy(positions, widths)
+
+    def clear_numpy(positions: np.ndarray, widths: np.ndarray) -> np.ndarray:
         lo, hi = positions.min(axis=0) - 1.0, positions.max(axis=0) + 1.0
         near = pts[(pts[:, 0] > lo[0]) & (pts[:, 0] < hi[0]) & (pts[:, 1] > lo[1])
                    & (pts[:, 1] < hi[1])]
@@ -262,4 +296,5 @@ def scan_clearances(points: np.ndarray, offset_deg: float) -> Clearances:
             np.minimum.reduce(along, axis=1, where=blocked, initial=np.inf, out=out[:, k])
         return out
 
+    clear.numpy = clear_numpy          # the reference, for the tests
     return clear

@@ -13,7 +13,9 @@ import cv2
 import numpy as np
 
 from perception.camera import CameraModel, column_geometry, u_to_bearing_deg
-from perception.colour import BLOB_HUE_TOL_DEG, ColourFrame, hue_distance_table, soft_chroma
+from perception.colour import (BLOB_HUE_TOL_DEG, SOFT_SAT_MIN, ColourFrame, hue_distance_table,
+                               soft_chroma)
+from perception.compiled import kernels
 from perception.numeric import median
 
 MIN_AREA_PX = 3
@@ -84,7 +86,11 @@ def blobs_of_frame(frame: ColourFrame, cam: CameraModel) -> list[Blob]:
     """``blobs_of_colour`` for each of the frame's colours in turn; one histogram of the labels
     skips the colours the frame does not show (most, in most frames)."""
     n_labels = len(frame.colours) + 1
-    counts = cv2.calcHist([frame.label], [0], None, [n_labels], [0, n_labels]).ravel().tolist()
+    kern = kernels()
+    if kern is not None and frame.label.flags.c_contiguous:
+        counts = kern.label_counts(frame.label, n_labels).tolist()
+    else:
+        counts = cv2.calcHist([frame.label], [0], None, [n_labels], [0, n_labels]).ravel().tolist()
     out: list[Blob] = []
     for colour in frame.colours:
         k = frame.colours.index(colour) + 1
@@ -99,7 +105,41 @@ def blobs_of_colour(frame: ColourFrame, cam: CameraModel, colour: str) -> list[B
 
 
 def _blobs(frame: ColourFrame, cam: CameraModel, colour: str, k: int) -> list[Blob]:
-    """``blobs_of_colour`` of the colour whose label is ``k``."""
+    """``blobs_of_colour`` of the colour whose label is ``k``: ``_blobs_numpy``'s blobs, each
+    component's numbers from one compiled loop (``perception._image_kernels``)."""
+    kern = kernels()
+    if kern is None:
+        return _blobs_numpy(frame, cam, colour, k)
+    mask = cv2.compare(frame.label, k, cv2.CMP_EQ)
+    ox, oy, bw, bh = cv2.boundingRect(mask)
+    if bw == 0:
+        return []
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(
+        mask[oy:oy + bh, ox:ox + bw], connectivity=8)
+    bearings, factors = column_geometry(cam)
+    kept, edges, start, tans = kern.blob_measures(
+        labels, ox, oy, stats, frame.hsv, frame.hue_label, k, hue_distance_table(colour),
+        BLOB_HUE_TOL_DEG, MIN_AREA_PX, SOFT_SAT_MIN, FULL_ROW_TOL_PX, cam.cy, cam.fy, factors)
+    w_img = mask.shape[1]
+    out = []
+    for c in np.flatnonzero(kept).tolist():
+        x, y, w, h, area = stats[c].tolist()
+        x = x + ox
+        u_lo, u_hi = edges[c].tolist()
+        b_hi, b_lo = u_to_bearing_deg(cam, np.array([u_lo, u_hi])).tolist()
+        j = int(start[c])
+        out.append(Blob(
+            camera=cam.name, colour=colour,
+            bearing_hi_deg=b_hi, bearing_lo_deg=b_lo,
+            cut_hi=x == 0, cut_lo=x + w >= w_img,
+            col_bearing_deg=bearings[x:x + w],
+            col_top_tan=tans[0, j:j + w], col_bottom_tan=tans[1, j:j + w],
+            width_px=u_hi - u_lo, height_px=float(h), fill=area / float(w * h), fx=cam.fx))
+    return out
+
+
+def _blobs_numpy(frame: ColourFrame, cam: CameraModel, colour: str, k: int) -> list[Blob]:
+    """``_blobs`` in numpy and OpenCV (the kernel's reference)."""
     mask = cv2.compare(frame.label, k, cv2.CMP_EQ)      # 255 on colour k (OpenCV: fast)
     ox, oy, bw, bh = cv2.boundingRect(mask)
     if bw == 0:

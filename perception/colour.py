@@ -16,6 +16,8 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from perception.compiled import kernels
+
 
 # The colours the detectors tell apart: name -> linear RGB in [0, 1], hues 30 degrees or more
 # apart. Green is the food's; nothing else may be within 60 degrees of it, so no post can be
@@ -104,6 +106,10 @@ def classify(image: np.ndarray, colours: tuple[str, ...]) -> ColourFrame:
     if lut is None:
         lut = _LUT_CACHE.setdefault(colours, _hue_lut(colours))
     hsv = cv2.cvtColor(image, cv2.COLOR_RGB2HSV)
+    kern = kernels()
+    if kern is not None:        # both labels in one pass over the pixels
+        label, hue_label = kern.colour_labels(hsv, lut, SAT_MIN, VAL_MIN)
+        return ColourFrame(colours, label, hue_label, hsv)
     hue_label = cv2.LUT(cv2.extractChannel(hsv, 0), lut)
     # OpenCV's own passes (inRange's bounds are inclusive): a fraction of numpy's per-pixel cost.
     hard = cv2.inRange(hsv, (0, SAT_MIN, VAL_MIN), (255, 255, 255))

@@ -29,6 +29,7 @@ import numpy as np
 
 from perception.ahead import Visible, _bands, scan_clearances, stretches_along
 from perception.compass import TURNS_DEG, turn_index
+from perception.compiled import kernels
 from perception.numeric import ahead_by, pairs
 from perception.wall_lines import straighten_scan
 from perception.walls import AXES, densify_scan, snapped_scan
@@ -86,6 +87,15 @@ def _clean_scan(ranges: np.ndarray, angles_deg: np.ndarray,
     are the fan's cached arrays: read-only)."""
     a, order = _fan_order(np.asarray(angles_deg, dtype=float).ravel().tobytes())
     r = np.asarray(ranges, dtype=float).ravel()[order]
+    kern = kernels()
+    if kern is not None:
+        return a, kern.spike_filter(r, MIN_RANGE_M, MAX_RANGE_M, MEDIAN_HALF_WINDOW,
+                                    SPIKE_ABS_M, SPIKE_REL), order
+    return a, _spike_filter_numpy(r), order
+
+
+def _spike_filter_numpy(r: np.ndarray) -> np.ndarray:
+    """``_clean_scan``'s readings from the ranges sorted by angle (the kernel's reference)."""
     r = np.where(np.isfinite(r) & (r > MIN_RANGE_M) & (r < MAX_RANGE_M), r, np.nan)
     # Each reading with its neighbours either side (circular, as np.roll would give them).
     med = _nanmedian_rows(r[_window_index(r.size)].T)
@@ -94,7 +104,7 @@ def _clean_scan(ranges: np.ndarray, angles_deg: np.ndarray,
     # Only short outliers: a long reading between short ones is a ray through a gap, and
     # far walls seen at a grazing angle change range fast from ray to ray.
     spike = med - r > SPIKE_ABS_M + SPIKE_REL * med
-    return a, np.where(np.isnan(r) | spike, np.nan, r), order
+    return np.where(np.isnan(r) | spike, np.nan, r)
 
 
 @functools.lru_cache(maxsize=8)
@@ -216,6 +226,9 @@ def refine_axis_offset(ranges: np.ndarray, angles_deg: np.ndarray, guess_deg: fl
     return float((guess_deg + median + 22.5) % 45.0 - 22.5)
 
 
+_ORIGIN = np.zeros((1, 2))
+
+
 def band_clearance(points: np.ndarray, direction_rad: float,
                    half_width: float = ROBOT_RADIUS) -> float:
     """Distance along a direction to the nearest scan point inside the robot-wide band."""
@@ -225,6 +238,14 @@ def band_clearance(points: np.ndarray, direction_rad: float,
 def band_clearances(points: np.ndarray, directions_rad: list[float],
                     half_widths: list[float]) -> np.ndarray:
     """``band_clearance`` along several directions at once (the same arithmetic, one pass)."""
+    kern = kernels()
+    if kern is not None:
+        # (from the origin: point - 0.0 is the point, and ry * ux - rx * uy is this lat)
+        near = kern.band_table(points, _ORIGIN,
+                               np.array([math.cos(d) for d in directions_rad]),
+                               np.array([math.sin(d) for d in directions_rad]),
+                               np.asarray(half_widths, dtype=float), False)[0]
+        return np.where(np.isfinite(near), near, MAX_RANGE_M)
     ux = np.array([math.cos(d) for d in directions_rad])[:, None]
     uy = np.array([math.sin(d) for d in directions_rad])[:, None]
     px, py = points[:, 0], points[:, 1]
@@ -240,6 +261,10 @@ def _sectors_valid(angles: np.ndarray, valid: np.ndarray, directions_deg: list[f
                    ) -> np.ndarray:
     """Per direction: do the rays within SECTOR_HALF_DEG of it exist, and enough of them
     valid (SECTOR_MIN_VALID)?"""
+    kern = kernels()
+    if kern is not None:
+        return kern.sectors_valid(angles, valid, np.asarray(directions_deg, dtype=float),
+                                  SECTOR_HALF_DEG, SECTOR_MIN_VALID)
     d = np.asarray(directions_deg, dtype=float)[:, None]
     near = np.abs((angles - d + 180.0) % 360.0 - 180.0) <= SECTOR_HALF_DEG
     n_near = np.add.reduce(near, axis=1)               # (ndarray.sum, minus its wrapper)

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from perception.camera import CameraModel
+from perception.camera import CameraModel, default_cameras
 from perception.colour import FOOD_COLOUR, WATER_COLOUR
 from perception.detect import detect_objects
 from perception.frames import frame_problem
@@ -105,3 +105,22 @@ def perceive(images: Images | None, cameras: Sequence[CameraModel], ranges: np.n
                    opening_clearance_m=scan.clearance_m,
                    forward_clearance_m=scan.forward_clearance_m, ahead=scan.ahead,
                    flags=tuple(flags) + scan.flags)
+
+
+def warm_up() -> None:
+    """Load the compiled kernels now: one percept of a small synthetic scene (a room with a
+    post, the food and a way out) runs every one of them, so that the first decision costs
+    what the others do. ``perception.numeric.kernels`` calls this on first use."""
+    cams = default_cameras()
+    img = np.full((cams[0].height, cams[0].width, 3), 128, np.uint8)
+    img[cams[0].height // 2:] = 90
+    img[20:70, 60:70] = (255, 0, 0)
+    img[75:90, 100:115] = (0, 255, 0)
+    angles = np.arange(-180.0, 180.0, 360.0 / 64)
+    t = np.radians(angles)
+    with np.errstate(divide="ignore"):
+        ranges = np.minimum(np.abs(1.0 / np.cos(t)), np.abs(0.6 / np.sin(t)))
+    ranges[np.abs(angles) < 10.0] = 3.0
+    scene = SceneSpec(posts={"red": CylinderSpec(0.05, 0.5, 0.1)},
+                      food=CylinderSpec(0.05, 0.1, 0.1))
+    perceive([img] * len(cams), cams, ranges, angles, scene, axis_offset_deg=1.0)

@@ -22,6 +22,7 @@ import math
 
 import numpy as np
 
+from perception.compiled import kernels
 from perception.numeric import ahead_by, median, pairs
 
 LINE_TOL_M = 0.03        # points this close in x (or y) lie on one wall line (noise ~1 cm)
@@ -158,6 +159,10 @@ def densify_scan(scan: tuple[np.ndarray, np.ndarray, np.ndarray], angles_deg: np
     spacing = _median_spacing(angles_deg)
     if spacing < math.radians(DENSE_SPACING_DEG):   # dense fans leave no room for a hidden corner
         return _to_robot(pts, offset_deg), _to_robot(pts, offset_deg)
+    kern = kernels()
+    if kern is not None:
+        return _densify_compiled(kern, a, r, pts, spacing, offset_deg, wall_dirs_deg,
+                                 ahead_step_m)
     codes = _line_codes(pts, wall_dirs_deg)                  # of pair (i, i + 1)
     gaps = (ahead_by(a, 1) - a) % (2 * math.pi)              # of pair (i, i + 1)
     pair = gaps <= MAX_GAP_FACTOR * spacing                  # no hole between the two rays
@@ -185,6 +190,42 @@ def densify_scan(scan: tuple[np.ndarray, np.ndarray, np.ndarray], angles_deg: np
     pts, fill, ends = rot[:n], rot[n:n + len(fill)], rot[n + len(fill):]
     return (np.concatenate([pts, fill[:n_dense], ends]),
             np.concatenate([pts, fill[n_dense:], ends[:len(corners)]]))
+
+
+def _densify_compiled(kern, a: np.ndarray, r: np.ndarray, pts: np.ndarray, spacing: float,
+                      offset_deg: float, wall_dirs_deg: tuple[float, ...], ahead_step_m: float,
+                      ) -> tuple[np.ndarray, np.ndarray]:
+    """``densify_scan``'s views of a sparse fan, its array work in compiled loops (the same
+    arithmetic): the pairs' codes and gaps, the segments, their fills, the turn into the
+    robot frame. The few corners and occlusion edges stay with ``_across_gaps``."""
+    kinds, ux, uy = _dir_table(tuple(wall_dirs_deg))
+    codes, gaps, on_wall, others = kern.wall_pairs(pts, a, kinds, ux, uy, LINE_TOL_M,
+                                                   LINE_SLOPE, MAX_GAP_FACTOR * spacing,
+                                                   2 * math.pi)
+    legs, corners, runs_on = _across_gaps(pts.tolist(), a.tolist(), r.tolist(), gaps.tolist(),
+                                          codes.tolist(), [*wall_dirs_deg, None],
+                                          others.tolist())
+    start, vec, steps = kern.wall_segments(
+        pts, on_wall, np.array([k for k, _, _ in legs], np.int64), _rows([p for _, p, _ in legs]),
+        _rows([q for _, _, q in legs]), _rows([p for p, _ in runs_on]),
+        _rows([e for _, e in runs_on]), FILL_STEP_M, ahead_step_m)
+    n_fine = int(np.count_nonzero(on_wall)) + len(legs) + len(runs_on)
+    t = math.radians(-offset_deg)
+    return kern.fill_views(pts, start, vec, np.hypot(vec[:, 0], vec[:, 1]), steps, n_fine,
+                           _rows(corners + [e for _, e in runs_on]), len(corners),
+                           math.cos(t), math.sin(t))
+
+
+@functools.lru_cache(maxsize=16)
+def _dir_table(dirs: tuple[float, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The wall directions for ``_kernels.wall_pairs``: kinds (0: 90, 1: 0, 2: other) and
+    ``_unit``'s vectors (read-only: shared)."""
+    kinds = np.array([0 if k == 90.0 else 1 if k == 0.0 else 2 for k in dirs], np.int64)
+    ux = np.array([_unit(k)[0] for k in dirs], dtype=float)
+    uy = np.array([_unit(k)[1] for k in dirs], dtype=float)
+    for arr in (kinds, ux, uy):
+        arr.flags.writeable = False
+    return kinds, ux, uy
 
 
 def _across_gaps(pts: list, a: list, r: list, gaps: list, codes: list, kinds: list,

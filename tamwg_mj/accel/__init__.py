@@ -7,17 +7,15 @@ runner (``fdl_backend`` in the run config); tests check it against the reference
 
 from __future__ import annotations
 
-import contextlib
 import importlib.util
-import signal
-import threading
-from typing import Iterator
 
 import numpy as np
 
+from perception.compiled import sigint_held
 from tamwg_mj.config.run import FDL_BACKENDS
 from tamwg_mj.errors import UserError
 from tamwg_mj.model.fdl import FdlKernel
+
 _NO_NUMBA = ("fdl_backend = \"numba\" needs numba ({why}); install it with 'pip install numba' "
              "or set fdl_backend = \"numpy\"")
 
@@ -35,28 +33,13 @@ def fdl_kernel(backend: str) -> FdlKernel | None:
         return None
     if backend != "numba":
         raise UserError(f"fdl_backend = {backend!r}: must be one of {', '.join(FDL_BACKENDS)}")
-    # numba compiles and loads its cache through ctypes callbacks, where a Ctrl-C would only
-    # print "Exception ignored" with a traceback: hold SIGINT until it is done (a pending one
-    # is delivered, as KeyboardInterrupt, right after).
-    with _sigint_held():
+    with sigint_held():            # (numba's loading would swallow a Ctrl-C)
         try:
             from tamwg_mj.accel.fdl_numba import fdl_step
         except ImportError as exc:
             raise UserError(_NO_NUMBA.format(why=exc)) from None
         _warm_up(fdl_step)
     return fdl_step
-
-
-@contextlib.contextmanager
-def _sigint_held() -> Iterator[None]:
-    main = threading.current_thread() is threading.main_thread()
-    if main:
-        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-    try:
-        yield
-    finally:
-        if main:
-            signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
 
 
 def _warm_up(kernel: FdlKernel) -> None:

@@ -1,6 +1,6 @@
 """Imported once by the sweep's fork server (sweep/forked.py): everything a seed's run
-imports, and the numba kernels' compiled caches (the model's and the robot's drive loops),
-so that each forked seed starts warm.
+imports, and the numba kernels' compiled caches (the model's, the robot's drive loops and
+perception's), so that each forked seed starts warm.
 
 Nothing here may stop the server: a module that fails to load here (no EGL for MuJoCo, no
 numba) is loaded, and fails, in the seed that needs it, in that seed's own log, as it would in
@@ -30,6 +30,11 @@ def _warm() -> None:
     try:
         from tamwg_mj.sim.compiled_executor import warm_up
         warm_up()
+    except Exception:
+        pass
+    try:
+        from perception.compiled import kernels
+        kernels()
     except Exception:
         pass
     try:
