@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
+import cv2
 import numpy as np
 
 from perception.camera import CameraModel, default_cameras
@@ -123,4 +124,12 @@ def warm_up() -> None:
     ranges[np.abs(angles) < 10.0] = 3.0
     scene = SceneSpec(posts={"red": CylinderSpec(0.05, 0.5, 0.1)},
                       food=CylinderSpec(0.05, 0.1, 0.1))
-    perceive([img] * len(cams), cams, ranges, angles, scene, axis_offset_deg=1.0)
+    # On one thread, so that OpenCV starts no pool here: the sweep's fork server warms up
+    # with this, and a fork of a process with a pool deadlocks in its first OpenCV call that
+    # touches the pool (cv2.setNumThreads waits for the worker the fork did not copy).
+    threads = cv2.getNumThreads()
+    cv2.setNumThreads(1)
+    try:
+        perceive([img] * len(cams), cams, ranges, angles, scene, axis_offset_deg=1.0)
+    finally:
+        cv2.setNumThreads(threads)

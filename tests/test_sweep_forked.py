@@ -1,9 +1,15 @@
 """Seeds forked from the warm server (sweep/forked.py) run as fresh interpreters run them:
-the same trials, their output in the seed's log, the worker's exit code."""
+the same trials, their output in the seed's log, the worker's exit code; and the server
+forks them from a process of one thread (a fork of a process with more deadlocks where the
+child needs what the missing thread held)."""
 
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
+
+import pytest
 
 from tamwg_mj.cli import main as cli_main
 from tamwg_mj.sweep import forked, scheduler
@@ -54,3 +60,27 @@ def test_a_fork_server_that_cannot_start_leaves_fresh_interpreters(tmp_path, wri
     assert "fork server could not start (OSError: AF_UNIX path too long)" in \
         capsys.readouterr().err
     assert len(_trials(scheduler.seed_dir(tmp_path, 0))) >= 4
+
+
+def test_the_warm_server_has_one_thread() -> None:
+    # OpenCV's pool, started by a warm-up's OpenCV call, once hung every physics seed: its
+    # cv2.setNumThreads(1) waited for a worker thread that the fork had not copied.
+    code = ("import tamwg_mj.sweep.warm\n"
+            "print(next(l.split()[1] for l in open('/proc/self/status') "
+            "if l.startswith('Threads:')))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=300, check=True).stdout
+    assert out.strip() == "1"
+
+
+@pytest.mark.render
+def test_a_forked_physics_seed_finishes(tmp_path, write_toml):
+    cfg = write_toml(short_protocol(training=1), "short.toml")
+    handle = scheduler.LocalLauncher(cfg, "physics").start(scheduler.Task(0, tmp_path))
+    assert isinstance(handle, forked.ForkedHandle)
+    handle.proc.join(timeout=240)
+    if handle.poll() is None:
+        handle.terminate()
+        pytest.fail("the forked physics seed did not finish in 240 s (a deadlock?)")
+    assert handle.poll() == 0
+    assert len(_trials(scheduler.seed_dir(tmp_path, 0))) >= 3
