@@ -106,17 +106,20 @@ def bare_model_step_ms(cfg: RunConfig, steps: int, repeats: int = 7,
 
 
 def main(args: argparse.Namespace) -> int:
+    from perception.compiled import kernels
     from tamwg_mj.accel import fdl_kernel
     from tamwg_mj.api import Hooks, make_world, run_protocol
 
     if args.model_steps < 7:
         raise UserError(f"--model-steps {args.model_steps}: must be >= 7 (seven timed batches)")
     cfg = config_from_args(args)
-    # Start-up, timed apart from the run: the world's model and the compiled kernel's import
-    # and cache (a sweep's forked seeds inherit both from their warm server).
+    # Start-up, timed apart from the run: the world's model and the compiled kernels' import
+    # and caches, the model's and perception's (a sweep's forked seeds inherit them all from
+    # their warm server; a run loads perception's at its first percept).
     t_start = time.perf_counter()
     world = TimedWorld(make_world(cfg))
     fdl_kernel(cfg.fdl_backend)
+    kernels()
     startup = time.perf_counter() - t_start
     rec_s = [0.0]
     recorder = None
