@@ -195,7 +195,11 @@ def stretches_along(clearances: Clearances, turn_deg: float, free_m: float, body
     k = turn_index(turn_deg)
     depths, widths = _bands(depth, body_m, k)
     walls = clearances(positions, widths)
-    kern = kernels() if isinstance(visible, Visible) else None
+    # The kernels index without bounds checks: only the shapes they were written for (a fan of
+    # one ray or more; a clearance per position and direction) go to them.
+    kern = kernels() if isinstance(visible, Visible) and visible.a.ndim == 1 \
+        and visible._r_wrapped.shape == (visible.a.size + 2,) \
+        and np.shape(walls) == (len(positions), N_DIRECTIONS) else None
     if kern is not None:
         m, known = _seen_masks(kern, positions, walls, visible, offset_deg, depths)
         known = known.tolist()

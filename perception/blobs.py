@@ -108,7 +108,11 @@ def _blobs(frame: ColourFrame, cam: CameraModel, colour: str, k: int) -> list[Bl
     """``blobs_of_colour`` of the colour whose label is ``k``: ``_blobs_numpy``'s blobs, each
     component's numbers from one compiled loop (``perception._image_kernels``)."""
     kern = kernels()
-    if kern is None:
+    # The kernel reads a column's geometry for each of the frame's columns, unchecked: only a
+    # frame as wide as its camera goes to it (perceive checks that; a direct call may not).
+    if kern is None or frame.label.ndim != 2 or frame.label.shape[1] != cam.width \
+            or frame.hsv.shape != (*frame.label.shape, 3) \
+            or frame.hue_label.shape != frame.label.shape:
         return _blobs_numpy(frame, cam, colour, k)
     mask = cv2.compare(frame.label, k, cv2.CMP_EQ)
     ox, oy, bw, bh = cv2.boundingRect(mask)

@@ -10,27 +10,45 @@ from __future__ import annotations
 
 import contextlib
 import signal
+import sys
 import threading
 from collections.abc import Iterator
 from types import ModuleType
 
 USE_KERNELS = True
 _KERNELS: ModuleType | None = None
+_UNAVAILABLE: list[str] = []      # why the kernels could not load, once they could not
+_LOAD_LOCK = threading.Lock()
 
 
 def kernels() -> ModuleType | None:
     """``perception._kernels``, loaded on first use (importing numba takes ~0.4 s, which a
-    command that never perceives should not pay); None when ``USE_KERNELS`` is off."""
+    command that never perceives should not pay); None when ``USE_KERNELS`` is off or they
+    cannot load here (say, numba finds no writable cache folder): then the numpy reference
+    runs, with the same results, after one line on stderr that says why."""
     global _KERNELS
-    if not USE_KERNELS:
+    if not USE_KERNELS or _UNAVAILABLE:
         return None
     if _KERNELS is None:
-        with sigint_held():
-            from perception import _kernels
-            from perception.pipeline import warm_up
-            _KERNELS = _kernels
-            warm_up()              # every kernel loaded now: the first decision costs no more
+        with _LOAD_LOCK, sigint_held():
+            if _KERNELS is None and not _UNAVAILABLE:
+                _load()
     return _KERNELS
+
+
+def _load() -> None:
+    global _KERNELS
+    try:
+        from perception import _kernels
+        from perception.pipeline import warm_up
+        _KERNELS = _kernels
+        warm_up()              # every kernel loaded now: the first decision costs no more
+    except Exception as exc:   # numba's own errors have no common base
+        _KERNELS = None
+        _UNAVAILABLE.append(f"{type(exc).__name__}: {exc}".splitlines()[0])
+        print(f"perception: compiled kernels unavailable ({_UNAVAILABLE[0]}); the numpy code "
+              "runs instead (the same results, slower); a writable NUMBA_CACHE_DIR may fix "
+              "it", file=sys.stderr, flush=True)
 
 
 @contextlib.contextmanager

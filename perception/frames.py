@@ -21,7 +21,7 @@ def frame_problem(image: object, cam: CameraModel) -> str | None:
             or image.shape[2] != 3 or image.shape[:2] != (cam.height, cam.width):
         return "bad_frame"
     kern = kernels()
-    if kern is not None:        # the numbers below in one compiled pass
+    if kern is not None and image.size:     # the numbers below in one compiled pass
         g_max, any_max, across_l1, down_l1 = kern.frame_stats(image, BLACK_MAX)
         if g_max < BLACK_MAX and any_max < BLACK_MAX:
             return "black_frame"

@@ -239,7 +239,9 @@ def band_clearances(points: np.ndarray, directions_rad: list[float],
                     half_widths: list[float]) -> np.ndarray:
     """``band_clearance`` along several directions at once (the same arithmetic, one pass)."""
     kern = kernels()
-    if kern is not None:
+    # (the kernel has no bounds checks: N x 2 points and one width a direction only)
+    if kern is not None and points.ndim == 2 and points.shape[1] == 2 \
+            and len(half_widths) == len(directions_rad):
         # (from the origin: point - 0.0 is the point, and ry * ux - rx * uy is this lat)
         near = kern.band_table(points, _ORIGIN,
                                np.array([math.cos(d) for d in directions_rad]),

@@ -10,6 +10,7 @@ import contextlib
 import dataclasses
 import math
 import os
+import sys
 
 import cv2
 import numpy as np
@@ -49,7 +50,7 @@ def _reference():
 
 def _both(f, *args, **kw):
     """(kernel result, reference result) of one call."""
-    assert compiled.USE_KERNELS
+    assert compiled.USE_KERNELS and compiled.kernels() is not None    # else both are numpy
     fast = f(*args, **kw)
     with _reference():
         return fast, f(*args, **kw)
@@ -345,3 +346,40 @@ def test_perceive_on_stored_frames_is_the_reference(place: str) -> None:
             noisy = ranges + (rng.normal(0, 0.02, ranges.size) if shift == 3 else 0.0)
             fast, ref = _both(perceive, shifted, cams, noisy, angles, scene, axis_offset_deg=off)
             assert same(fast, ref), (place, shift, off)
+
+
+def _outcome(f, *args, **kw):
+    """A call's result, or its exception's type."""
+    try:
+        return f(*args, **kw)
+    except Exception as exc:
+        return type(exc)
+
+
+def test_calls_the_kernels_were_not_written_for_get_the_reference() -> None:
+    # The kernels index without bounds checks: inputs of other shapes must never reach them.
+    pts = np.array([[0.3, 0.0], [0.0, 0.5], [-0.4, 0.0]])
+    fast, ref = _both(band_clearances, pts, [0.0, math.pi / 2, math.pi], [0.11])
+    assert same(fast, ref) and fast.tolist() == [0.3, 0.5, 0.4]     # one width, broadcast
+    empty = Visible(np.empty(0), np.empty(0))
+    clear = scan_clearances(pts, 0.0)
+    fast, ref = _both(_outcome, stretches_along, clear, 0.0, 3.0, 0.11, 0.45, visible=empty)
+    assert fast is ref is IndexError
+    img = np.full((9, 15, 3), 128, np.uint8)
+    img[2:6, 9:13] = (255, 0, 0)
+    narrow = pinhole_camera("narrow", 0.0, width=7, height=9)
+    frame = classify(img, ("red",))
+    fast, ref = _both(_outcome, blobs_of_frame, frame, narrow)
+    assert fast is ref is ValueError
+
+
+def test_kernels_that_cannot_load_leave_the_reference_and_say_why(monkeypatch, capsys):
+    import perception
+    monkeypatch.setattr(compiled, "_KERNELS", None)
+    monkeypatch.setattr(compiled, "_UNAVAILABLE", [])
+    monkeypatch.setitem(sys.modules, "perception._kernels", None)     # its import fails
+    monkeypatch.delattr(perception, "_kernels", raising=False)
+    assert compiled.kernels() is None and compiled.kernels() is None
+    err = capsys.readouterr().err
+    assert err.count("perception: compiled kernels unavailable (") == 1 and \
+        "NUMBA_CACHE_DIR" in err

@@ -38,6 +38,10 @@ def fdl_kernel(backend: str) -> FdlKernel | None:
             from tamwg_mj.accel.fdl_numba import fdl_step
         except ImportError as exc:
             raise UserError(_NO_NUMBA.format(why=exc)) from None
+        except RuntimeError as exc:        # numba found no writable folder for its cache
+            raise UserError(f"fdl_backend = \"numba\" cannot load its kernel here "
+                            f"({str(exc).splitlines()[0]}); give numba a writable "
+                            "NUMBA_CACHE_DIR or set fdl_backend = \"numpy\"") from None
         _warm_up(fdl_step)
     return fdl_step
 

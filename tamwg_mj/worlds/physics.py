@@ -99,10 +99,12 @@ class PhysicsWorld:
             return CompiledExecutor(self.world, self.cfg.controller,
                                     wheel_base_m=self.cfg.robot.wheel_base,
                                     on_path=self._trace_rows)
-        except (ImportError, OSError, AttributeError) as exc:
-            raise UserError(f"control_backend = \"numba\" cannot run here ({exc}): install "
-                            "numba, or set control_backend = \"python\" in the run config"
-                            ) from None
+        except (ImportError, OSError, AttributeError, RuntimeError) as exc:
+            # (RuntimeError: numba found no writable folder for its cache)
+            why = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            raise UserError(f"control_backend = \"numba\" cannot run here ({why}): install "
+                            "numba (or give it a writable NUMBA_CACHE_DIR), or set "
+                            "control_backend = \"python\" in the run config") from None
 
     def _trace(self, obs) -> None:
         """Keep the true pose of every control period (Sensed.path), for the recording."""
