@@ -132,3 +132,17 @@ def test_backend_names_and_a_missing_numba(monkeypatch):
     monkeypatch.setattr(builtins, "__import__", no_numba)
     with pytest.raises(UserError, match="pip install numba.*fdl_backend = \"numpy\""):
         fdl_kernel("numba")
+
+
+def test_a_kernel_numba_cannot_cache_says_how_to_run(monkeypatch):
+    real_import = builtins.__import__
+
+    def no_cache(name, *args, **kw):
+        if name.startswith("tamwg_mj.accel.fdl_numba"):
+            raise RuntimeError("cannot cache function 'fdl_step': no locator available\nmore")
+        return real_import(name, *args, **kw)
+
+    monkeypatch.setattr(builtins, "__import__", no_cache)
+    with pytest.raises(UserError, match=r"no locator available\); give numba a writable "
+                                        r"NUMBA_CACHE_DIR or set fdl_backend = \"numpy\""):
+        fdl_kernel("numba")

@@ -187,6 +187,13 @@ def test_compiled_loops_that_cannot_load_say_how_to_run_without_them(monkeypatch
     with pytest.raises(UserError, match='control_backend = "python"'):
         PhysicsWorld(load_run_config(None))
 
+    def no_cache() -> int:
+        raise RuntimeError("cannot cache function '_wrap': no locator available")
+
+    monkeypatch.setattr(compiled_executor, "clock_address", no_cache)
+    with pytest.raises(UserError, match='NUMBA_CACHE_DIR.*control_backend = "python"'):
+        PhysicsWorld(load_run_config(None))
+
 
 def test_the_physics_world_runs_opencv_on_one_thread():
     """OpenCV's pool cost more system time than it saved on the small frames (README,
