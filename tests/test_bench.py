@@ -36,6 +36,12 @@ def test_the_physics_bench_prints_its_floor_and_each_stage_over_its_bare_part(
     floor, stages = out["floor"], out["stage_seconds"]
     assert out["control_backend"] == "numba"
     assert floor["floor_s"] == pytest.approx(floor["physics_s"] + floor["render_s"], abs=2e-4)
+    # The floor: the mean of the one measured after the run and the one its rates, sampled
+    # before the run, give; their difference says how the machine's speed moved.
+    before, after = floor["floor_before_s"], floor["floor_after_s"]
+    assert before > 0 and after > 0
+    assert floor["floor_s"] == pytest.approx((before + after) / 2, abs=3e-4)
+    assert floor["floor_drift"] == pytest.approx(after / before - 1, abs=1e-3 + 1e-3 / before)
     # Each printed ratio is the unrounded quotient; recomputed from printed (4-decimal)
     # seconds it can differ by the rounding's propagation, plus the ratio's own rounding.
     for ratio, num, num_half_unit, den in (

@@ -113,6 +113,9 @@ def main(args: argparse.Namespace) -> int:
     if args.model_steps < 7:
         raise UserError(f"--model-steps {args.model_steps}: must be >= 7 (seven timed batches)")
     cfg = config_from_args(args)
+    # The floor's rates before the run, from a sample; the whole floor is measured after it:
+    # the two tell whether the machine's speed changed while the bench ran (it does, here).
+    before = _floor_rates(cfg) if cfg.world == "physics" else None
     # Start-up, timed apart from the run: the world's model and the compiled kernels' import
     # and caches, the model's and perception's (a sweep's forked seeds inherit them all from
     # their warm server; a run loads perception's at its first percept).
@@ -182,7 +185,7 @@ def main(args: argparse.Namespace) -> int:
         "testing_correct_rate": summary["phases"].get("testing", {}).get("correct_rate"),
     }
     if cfg.world == "physics":
-        out["floor"] = _floor(cfg, totals, wall, stages)
+        out["floor"] = _floor(cfg, totals, wall, stages, before)
     if args.env is not None:
         from tamwg_mj.envs.bench import env_bench
         out["env"] = env_bench(cfg, args.env)
@@ -190,25 +193,55 @@ def main(args: argparse.Namespace) -> int:
     return 0
 
 
-def _floor(cfg: RunConfig, totals: dict, wall: float,
-           stages: dict[str, float]) -> dict[str, float | None]:
-    """The run's floor measured here, now (sim/floor.py), the run's wall time over it, and
-    the physics and render stages each over their own bare part (where the gap is)."""
+# The floor's sample before the run: about 0.4 s here (a default run's floor is about 3 s).
+SAMPLE_SIM_S = 100.0
+SAMPLE_RENDERS = 60
+DRIFT_WARN = 0.10
+
+
+def _floor_rates(cfg: RunConfig) -> tuple[float, float]:
+    """Seconds per simulated second of bare physics and per set of bare renders, sampled."""
+    from tamwg_mj.sim.floor import run_floor
+
+    renders = SAMPLE_RENDERS if cfg.perception.cameras else 0
+    f = run_floor(cfg.maze, cfg.robot, SAMPLE_SIM_S, renders)
+    return f["physics_s"] / SAMPLE_SIM_S, f["render_s"] / renders if renders else 0.0
+
+
+def _floor(cfg: RunConfig, totals: dict, wall: float, stages: dict[str, float],
+           before: tuple[float, float] | None) -> dict[str, float | None]:
+    """The run's floor measured here (sim/floor.py) after the run, and estimated from the
+    sample's rates before it; the floor is their mean. The run's wall time over it, and the
+    physics and render stages each over their own bare part (where the gap is)."""
     from tamwg_mj.sim.floor import run_floor
 
     renders = totals["decisions"] if cfg.perception.cameras else 0
-    floor = run_floor(cfg.maze, cfg.robot, totals["sim_time_s"], renders)
+    after = run_floor(cfg.maze, cfg.robot, totals["sim_time_s"], renders)
+    phys_rate, render_rate = before if before is not None else (0.0, 0.0)
+    pre_phys, pre_render = phys_rate * totals["sim_time_s"], render_rate * renders
+    physics = (pre_phys + after["physics_s"]) / 2 if before else after["physics_s"]
+    render = (pre_render + after["render_s"]) / 2 if before else after["render_s"]
+    floor_s = physics + render
+    pre_floor = pre_phys + pre_render
+    drift = after["floor_s"] / pre_floor - 1.0 if before and pre_floor > 0 else None
+    if drift is not None and abs(drift) > DRIFT_WARN:
+        print(f"bench: the machine's speed changed while this ran (the floor {drift:+.0%} "
+              "after the run against before it): run it again for figures to compare",
+              file=sys.stderr, flush=True)
 
     def over(stage: float, bare: float) -> float | None:
         return round(stage / bare, 3) if bare else None
 
     # Four decimals: a short run's bare renders take a few ms, and three would blur the
     # ratios a reader recomputes from the printed seconds.
-    return {"physics_s": round(floor["physics_s"], 4), "render_s": round(floor["render_s"], 4),
-            "floor_s": round(floor["floor_s"], 4),
-            "ratio_to_floor": over(wall, floor["floor_s"]),
-            "physics_stage_over_bare": over(stages.get("physics", 0.0), floor["physics_s"]),
-            "render_stage_over_bare": over(stages.get("render", 0.0), floor["render_s"])}
+    return {"physics_s": round(physics, 4), "render_s": round(render, 4),
+            "floor_s": round(floor_s, 4),
+            "floor_before_s": round(pre_floor, 4) if before else None,
+            "floor_after_s": round(after["floor_s"], 4),
+            "floor_drift": round(drift, 3) if drift is not None else None,
+            "ratio_to_floor": over(wall, floor_s),
+            "physics_stage_over_bare": over(stages.get("physics", 0.0), physics),
+            "render_stage_over_bare": over(stages.get("render", 0.0), render)}
 
 
 def _bare(cfg: RunConfig, args: argparse.Namespace) -> dict[str, float]:

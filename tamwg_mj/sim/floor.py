@@ -1,7 +1,8 @@
 """The floor of a run: what its physics and its renders cost with nothing around them.
 
-``tamwg bench`` measures it in its own process, right after the run, and divides the run's
-wall time by it (``ratio_to_floor``): bare ``mj_step`` calls for the run's simulated time
+``tamwg bench`` measures it in its own process, right after the run (and its rates from a
+sample before the run, to see the machine's speed change), and divides the run's wall time by
+it (``ratio_to_floor``): bare ``mj_step`` calls for the run's simulated time
 (the robot turning in place on its wheels, so the contacts are a run's), and bare renders of
 the three cameras, one set per decision.
 """
