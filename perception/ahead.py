@@ -267,9 +267,6 @@ def scan_clearances(points: np.ndarray, offset_deg: float) -> Clearances:
         if kern is not None:
             near = kern.near_points(pts, positions)
             return kern.band_table(near, positions, _UX, _UY, widths, True)
-        return clear_numpy(positions, widths)
-
-    def clear_numpy(positions: np.ndarray, widths: np.ndarray) -> np.ndarray:
         lo, hi = positions.min(axis=0) - 1.0, positions.max(axis=0) + 1.0
         near = pts[(pts[:, 0] > lo[0]) & (pts[:, 0] < hi[0]) & (pts[:, 1] > lo[1])
                    & (pts[:, 1] < hi[1])]
@@ -300,5 +297,4 @@ def scan_clearances(points: np.ndarray, offset_deg: float) -> Clearances:
             np.minimum.reduce(along, axis=1, where=blocked, initial=np.inf, out=out[:, k])
         return out
 
-    clear.numpy = clear_numpy          # the reference, for the tests
     return clear

@@ -165,12 +165,15 @@ def test_scan_band_tables_are_the_reference() -> None:
             pts[rng.random(n) < 0.2] = np.nan
         if i % 7 == 0 and n:
             pts[: n // 2] = np.round(pts[: n // 2], 1)           # on the positions' lines
-        clear = scan_clearances(pts, float(rng.uniform(-22.5, 22.5)) if i % 3 else 0.0)
+        off = float(rng.uniform(-22.5, 22.5)) if i % 3 else 0.0
+        clear = scan_clearances(pts, off)
+        with _reference():
+            clear_ref = scan_clearances(pts, off)        # the kernels are chosen when built
         turn = 45.0 * int(rng.integers(8))
         u = np.array([math.cos(math.radians(turn)), math.sin(math.radians(turn))])
         positions = np.arange(0.0, rng.uniform(0, 2) + 1e-9, 0.04)[:, None] * u[None, :]
         widths = _bands(0.45, float(rng.choice([0.11, 0.2, 2.0])), int(rng.integers(8)))[1]
-        assert same(clear(positions, widths), clear.numpy(positions, widths)), i
+        assert same(clear(positions, widths), clear_ref(positions, widths)), i
         dirs = list(rng.uniform(-math.pi, math.pi, 8)) if i % 2 else [0.0, math.pi / 2]
         hw = list(rng.uniform(0.05, 0.3, len(dirs)))
         assert same(*_both(band_clearances, pts, dirs, hw)), i

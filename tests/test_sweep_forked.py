@@ -65,12 +65,14 @@ def test_a_fork_server_that_cannot_start_leaves_fresh_interpreters(tmp_path, wri
 def test_the_warm_server_has_one_thread() -> None:
     # OpenCV's pool, started by a warm-up's OpenCV call, once hung every physics seed: its
     # cv2.setNumThreads(1) waited for a worker thread that the fork had not copied.
+    # And the server has loaded perception's kernels, so its forks need not.
     code = ("import tamwg_mj.sweep.warm\n"
+            "from perception import compiled\n"
             "print(next(l.split()[1] for l in open('/proc/self/status') "
-            "if l.startswith('Threads:')))")
+            "if l.startswith('Threads:')), compiled._KERNELS is not None)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=300, check=True).stdout
-    assert out.strip() == "1"
+    assert out.split() == ["1", "True"]
 
 
 @pytest.mark.render

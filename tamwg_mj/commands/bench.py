@@ -209,7 +209,7 @@ def _floor_rates(cfg: RunConfig) -> tuple[float, float]:
 
 
 def _floor(cfg: RunConfig, totals: dict, wall: float, stages: dict[str, float],
-           before: tuple[float, float] | None) -> dict[str, float | None]:
+           before: tuple[float, float]) -> dict[str, float | None]:
     """The run's floor measured here (sim/floor.py) after the run, and estimated from the
     sample's rates before it; the floor is their mean. The run's wall time over it, and the
     physics and render stages each over their own bare part (where the gap is)."""
@@ -217,13 +217,12 @@ def _floor(cfg: RunConfig, totals: dict, wall: float, stages: dict[str, float],
 
     renders = totals["decisions"] if cfg.perception.cameras else 0
     after = run_floor(cfg.maze, cfg.robot, totals["sim_time_s"], renders)
-    phys_rate, render_rate = before if before is not None else (0.0, 0.0)
-    pre_phys, pre_render = phys_rate * totals["sim_time_s"], render_rate * renders
-    physics = (pre_phys + after["physics_s"]) / 2 if before else after["physics_s"]
-    render = (pre_render + after["render_s"]) / 2 if before else after["render_s"]
+    pre_phys, pre_render = before[0] * totals["sim_time_s"], before[1] * renders
+    physics = (pre_phys + after["physics_s"]) / 2
+    render = (pre_render + after["render_s"]) / 2
     floor_s = physics + render
     pre_floor = pre_phys + pre_render
-    drift = after["floor_s"] / pre_floor - 1.0 if before and pre_floor > 0 else None
+    drift = after["floor_s"] / pre_floor - 1.0 if pre_floor > 0 else None
     if drift is not None and abs(drift) > DRIFT_WARN:
         print(f"bench: the machine's speed changed while this ran (the floor {drift:+.0%} "
               "after the run against before it): run it again for figures to compare",
@@ -236,7 +235,7 @@ def _floor(cfg: RunConfig, totals: dict, wall: float, stages: dict[str, float],
     # ratios a reader recomputes from the printed seconds.
     return {"physics_s": round(physics, 4), "render_s": round(render, 4),
             "floor_s": round(floor_s, 4),
-            "floor_before_s": round(pre_floor, 4) if before else None,
+            "floor_before_s": round(pre_floor, 4),
             "floor_after_s": round(after["floor_s"], 4),
             "floor_drift": round(drift, 3) if drift is not None else None,
             "ratio_to_floor": over(wall, floor_s),
