@@ -99,3 +99,22 @@ def test_start_up_loads_perceptions_kernels_before_the_run(tmp_path, write_toml,
     assert main(["bench", "--world", "kinematic", "--config", str(cfg), "--quiet",
                  "--model-steps", "7"]) == 0
     assert loaded == [True]
+
+
+@pytest.mark.render
+def test_start_up_makes_the_cameras_gl_context_before_the_run(tmp_path, write_toml, capsys,
+                                                              monkeypatch):
+    # Else making it (0.1 s) is timed as the run's first render, which the floor leaves out.
+    import tamwg_mj.api
+
+    made = []
+    real = tamwg_mj.api.run_protocol
+
+    def run_protocol(cfg, out, **kw):
+        made.append(sorted(kw["world"].inner.world._renderers))
+        return real(cfg, out, **kw)
+
+    monkeypatch.setattr(tamwg_mj.api, "run_protocol", run_protocol)
+    cfg = write_toml(short_protocol(training=1), "short.toml")
+    assert main(["bench", "--config", str(cfg), "--quiet", "--model-steps", "7"]) == 0
+    assert made == [[(160, 120)]]

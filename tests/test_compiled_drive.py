@@ -14,7 +14,8 @@ from controllers.executor import MotionExecutor
 from tamwg_mj.config.robot import RobotConfig
 from tamwg_mj.errors import TrialStopped
 from tamwg_mj.sim.compiled_executor import CompiledExecutor
-from tamwg_mj.sim.world import NOISE_BATCH, World
+from tamwg_mj.sim.noise_stack import NOISE_BATCH
+from tamwg_mj.sim.world import World
 
 # Turns each way and across the wrap, a long drive up the base, a drive into the end wall
 # (blocked by the range check), a reverse and a turn that cannot settle in its timeout.
@@ -47,7 +48,7 @@ def _next_noise(world: World, k: int = 3000) -> list[float]:
     batches ahead of time: the same stream)."""
     import copy
 
-    rng, left = copy.deepcopy(world.rng), list(world._noise)
+    rng, left = copy.deepcopy(world.rng), world._noise.left()
     out = []
     while len(out) < k:
         if not left:

@@ -116,11 +116,15 @@ def main(args: argparse.Namespace) -> int:
     # The floor's rates before the run, from a sample; the whole floor is measured after it:
     # the two tell whether the machine's speed changed while the bench ran (it does, here).
     before = _floor_rates(cfg) if cfg.world == "physics" else None
-    # Start-up, timed apart from the run: the world's model and the compiled kernels' import
-    # and caches, the model's and perception's (a sweep's forked seeds inherit them all from
-    # their warm server; a run loads perception's at its first percept).
+    # Start-up, timed apart from the run: the world's model, its cameras' GL context, and the
+    # compiled kernels' import and caches, the model's and perception's (a sweep's forked
+    # seeds inherit the kernels from their warm server; a run makes its GL context and loads
+    # perception's kernels at its first percept).
     t_start = time.perf_counter()
     world = TimedWorld(make_world(cfg))
+    warm_up = getattr(world.inner, "warm_up", None)
+    if warm_up is not None:
+        warm_up()
     fdl_kernel(cfg.fdl_backend)
     kernels()
     startup = time.perf_counter() - t_start

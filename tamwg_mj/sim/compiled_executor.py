@@ -21,7 +21,7 @@ from tamwg_mj.errors import TrialStopped
 from tamwg_mj.sim import drive_loops as L
 from tamwg_mj.sim._mujoco import mujoco
 from tamwg_mj.sim.mj_calls import addresses, clock_address
-from tamwg_mj.sim.world import NOISE_BATCH, World
+from tamwg_mj.sim.world import World
 
 # The controller config as drive_loops' cp array (its C_* indices, in this order).
 _CONTROLLER_KEYS = (
@@ -60,10 +60,17 @@ class CompiledExecutor(MotionExecutor):
         self._xpos, self._xmat = d.cam_xpos, d.cam_xmat
         self._period_s = world._substeps * world._dt
         self._rays: dict[tuple[float, float], tuple[np.ndarray, ...]] = {}
+        self._cp_of: ControllerConfig | None = None
+        self._cp_array = np.zeros(0)
 
     # --- the World's state, in and out ------------------------------------------------------
     def _cp(self) -> np.ndarray:
-        return np.array([getattr(self.config, k) for k in _CONTROLLER_KEYS], dtype=float)
+        """The controller config as the loops' array, remade when the config is replaced."""
+        if self._cp_of is not self.config:
+            self._cp_array = np.array([getattr(self.config, k) for k in _CONTROLLER_KEYS],
+                                      dtype=float)
+            self._cp_of = self.config
+        return self._cp_array
 
     def _wp(self) -> np.ndarray:
         w, r = self.world, self.world.robot
@@ -74,17 +81,14 @@ class CompiledExecutor(MotionExecutor):
         """The odometry state, and noise for ``periods`` control periods (two draws each),
         drawn in World's batches so the stream is the one World.step would pop."""
         w = self.world
-        need = 2 * periods + 2
-        while len(w._noise) < need:
-            w._noise = w.rng.standard_normal(NOISE_BATCH).tolist() + w._noise
-        noise = np.array(w._noise)
+        noise = w._noise.reserve(2 * periods + 2)
         yaw_end = math.nan if w._yaw_end is None else w._yaw_end
         max_steps = -1 if w._max_steps is None else w._max_steps
         # The deadline on perf_counter's scale, moved onto the monotonic clock's.
         deadline = math.inf if w._deadline is None else \
             w._deadline - time.perf_counter() + time.clock_gettime(time.CLOCK_MONOTONIC)
         io = np.array([*w._odom, *w._enc_prev, yaw_end, w._gyro_last, w.steps_taken,
-                       max_steps, len(noise), deadline], dtype=float)
+                       max_steps, w._noise.size, deadline], dtype=float)
         self._clock[0] = w.data.time
         return io, noise
 
@@ -95,7 +99,7 @@ class CompiledExecutor(MotionExecutor):
         w._yaw_end = None if math.isnan(io[L.O_YAW_END]) else float(io[L.O_YAW_END])
         w._gyro_last = float(io[L.O_GYRO])
         w.steps_taken = int(io[L.O_STEPS])
-        del w._noise[int(io[L.O_NOISE]):]
+        w._noise.size = int(io[L.O_NOISE])
         if npath and self.on_path is not None:
             self.on_path(path[:npath])
 

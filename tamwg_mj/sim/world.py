@@ -28,6 +28,7 @@ from tamwg_mj.sim.cameras import (CameraInfo, camera_infos, range_camera_specs,
 from tamwg_mj.sim.front_rays import FrontRays
 from tamwg_mj.sim.mjcf_builder import (FOOD_PARKED, ROBOT_GEOM_GROUP, WATER_PARKED,
                                       block_parked, build_xml)
+from tamwg_mj.sim.noise_stack import NoiseStack
 from tamwg_mj.sim.resources import Resource
 from tamwg_mj.sim.observation import MotionObservation, Observation, Pose
 
@@ -37,7 +38,6 @@ EGL_HELP = ("offscreen rendering failed (MUJOCO_GL={gl}: {exc}); install the EGL
             "tamwg run with a config holding [perception] cameras = false)")
 
 
-NOISE_BATCH = 1024          # gyro noise samples drawn at once
 _EMPTY = np.zeros(0)
 _EMPTY.setflags(write=False)
 
@@ -106,7 +106,7 @@ class World:
         mujoco.mj_resetData(self.model, self.data)
         self.steps_taken = 0
         self.rng = np.random.default_rng(seed)
-        self._noise: list[float] = []
+        self._noise = NoiseStack(self.rng)
         r = self.robot
         self._gyro_bias = math.radians(r.gyro_bias_dps) * float(self.rng.standard_normal())
         self._odo_radius = r.wheel_radius * (1 + r.wheel_radius_error * self.rng.standard_normal(2))
@@ -266,10 +266,7 @@ class World:
         return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
 
     def _gyro_noise(self) -> float:
-        """One white-noise sample, N(0, 1), drawn in batches: a draw per control period
-        from numpy costs more than the period's arithmetic."""
-        if not self._noise:
-            self._noise = self.rng.standard_normal(NOISE_BATCH).tolist()
+        """One white-noise sample, N(0, 1) (drawn in batches: sim/noise_stack.py)."""
         return self._noise.pop()
 
     def correct_heading(self, delta_deg: float) -> None:

@@ -62,7 +62,9 @@ class PhysicsWorld:
         cv2.setNumThreads(1)
         maze = cfg.maze if maze is None else maze
         self.world = World(maze, cfg.robot)
-        self._path: list[tuple[float, float, float, float]] = []
+        # The true poses since the last sense: (1, 4) rows from the reference executor,
+        # (k, 4) blocks from the compiled one.
+        self._path: list[np.ndarray] = []
         if cfg.control_backend == "numba":
             self.executor: MotionExecutor = self._compiled_executor()
         else:
@@ -73,6 +75,12 @@ class PhysicsWorld:
         self.slip = OdometrySlip(cfg.faults.wheel_slip)
         self.timer = StageTimer()
         self.scene = scene_spec(maze, cfg.robot, water=cfg.model.has_thirst)
+
+    def warm_up(self) -> None:
+        """Make the cameras' GL context and buffers now (a run makes them at its first
+        percept): ``tamwg bench`` counts them as start-up, as its floor leaves them out."""
+        if self.cfg.perception.cameras:
+            self.world.render()
 
     def start_trial(self, *, food_xy: tuple[float, float] | None,
                     start_pose: tuple[float, float, float], trial: int,
@@ -108,11 +116,12 @@ class PhysicsWorld:
 
     def _trace(self, obs) -> None:
         """Keep the true pose of every control period (Sensed.path), for the recording."""
-        self._path.append((obs.sim_time_s, *self.world.true_pose))
+        self._path.append(np.array([[obs.sim_time_s, *self.world.true_pose]], dtype=float))
 
     def _trace_rows(self, rows: np.ndarray) -> None:
-        """The compiled executor's path rows (sim time, x, y, yaw), as _trace keeps them."""
-        self._path.extend(map(tuple, rows.tolist()))
+        """The compiled executor's path rows (sim time, x, y, yaw), as _trace keeps them (the
+        executor hands over a fresh buffer each motion: kept without a copy)."""
+        self._path.append(rows)
 
     def sense(self) -> Sensed:
         t0 = time.perf_counter()
@@ -143,7 +152,7 @@ class PhysicsWorld:
                            axis_offset_deg=axis_offset(odom[2]),
                            wall_dirs_deg=self.scene.wall_dirs_in_frame(snapped_heading(odom[2])))
         self.timer.add("perception", time.perf_counter() - t1)
-        path = np.array(self._path, dtype=float).reshape(-1, 4)
+        path = np.concatenate(self._path) if self._path else np.zeros((0, 4))
         self._path.clear()
         return Sensed(percept, odom, obs.true_pose, eaten, obs.sim_time_s,
                       images=images or None, food_xy=self.world.food_xy, ranges=ranges,
