@@ -8,6 +8,7 @@ import json
 import pytest
 
 from tamwg_mj.cli import main
+from tamwg_mj.config.robot import RobotConfig
 from protocols import short_protocol
 
 SHORT = short_protocol(training=2)
@@ -36,12 +37,13 @@ def test_the_physics_bench_prints_its_floor_and_each_stage_over_its_bare_part(
     floor, stages = out["floor"], out["stage_seconds"]
     assert out["control_backend"] == "numba"
     assert floor["floor_s"] == pytest.approx(floor["physics_s"] + floor["render_s"], abs=2e-4)
-    # The floor: the mean of the one measured after the run and the one its rates, sampled
-    # before the run, give; their difference says how the machine's speed moved.
-    before, after = floor["floor_before_s"], floor["floor_after_s"]
-    assert before > 0 and after > 0
-    assert floor["floor_s"] == pytest.approx((before + after) / 2, abs=3e-4)
-    assert floor["floor_drift"] == pytest.approx(after / before - 1, abs=1e-3 + 1e-3 / before)
+    # One slice of the floor per trial; together they are the run's steps and decisions.
+    assert floor["slices"] == out["trials"] > 1
+    assert floor["render_sets"] == out["decisions"]
+    timestep = RobotConfig().timestep
+    assert floor["physics_steps"] == pytest.approx(out["sim_time_s"] / timestep, abs=3)
+    assert len(floor["ratio_by_quarter"]) == min(4, out["trials"])
+    assert min(floor["ratio_by_quarter"]) > 0
     # Each printed ratio is the unrounded quotient; recomputed from printed (4-decimal)
     # seconds it can differ by the rounding's propagation, plus the ratio's own rounding.
     for ratio, num, num_half_unit, den in (
@@ -51,33 +53,62 @@ def test_the_physics_bench_prints_its_floor_and_each_stage_over_its_bare_part(
         assert den > 0
         slack = (num_half_unit + num / den * 5e-5) / den + 5e-4
         assert ratio == pytest.approx(num / den, abs=slack)
+    # The slices' own time is not the run's: the stages still add up to its wall time.
+    assert abs(sum(stages.values()) - out["wall_time_s"]) < 0.01
 
 
-def _floor_with(monkeypatch, after_s: float, before_rates: tuple[float, float]) -> dict:
-    """``bench._floor`` of a run of 100 simulated s and 10 decisions, the floor after the run
-    scripted (physics and renders half each)."""
-    from tamwg_mj.commands import bench
-    from tamwg_mj.config.run import load_run_config
-    from tamwg_mj.sim import floor
+class _Meter:
+    """A FloorMeter whose slices take scripted seconds (physics, render)."""
 
-    monkeypatch.setattr(floor, "run_floor", lambda maze, robot, sim, renders: {
-        "physics_s": after_s / 2, "render_s": after_s / 2, "floor_s": after_s})
-    return bench._floor(load_run_config(None), {"sim_time_s": 100.0, "decisions": 10}, 4.0,
-                        {"physics": 2.0, "render": 1.0}, before_rates)
+    def __init__(self, seconds):
+        self.seconds = list(seconds)
+        self.physics_s = self.render_s = 0.0
+        self.steps = self.render_sets = 0
+
+    def measure(self, sim_time_s, renders):
+        physics, render = self.seconds.pop(0)
+        self.physics_s += physics
+        self.render_s += render
+        self.render_sets += renders
+        return physics, render
 
 
-def test_the_floor_is_before_and_after_and_a_drift_is_said(monkeypatch, capsys):
-    # Before: 0.01 s a simulated second and 0.1 s a render set: 1.0 + 1.0 = 2.0 s.
-    steady = _floor_with(monkeypatch, 2.1, (0.01, 0.1))
-    assert (steady["floor_before_s"], steady["floor_after_s"]) == (2.0, 2.1)
-    assert steady["floor_s"] == 2.05 and steady["floor_drift"] == 0.05
-    assert steady["ratio_to_floor"] == round(4.0 / 2.05, 3)
-    assert steady["physics_stage_over_bare"] == round(2.0 / 1.025, 3)
+def _slices(parts, floors):
+    """FloorSlices with its trials' run seconds and floor slices scripted."""
+    from tamwg_mj.commands.bench_floor import FloorSlices
+
+    slices = FloorSlices.__new__(FloorSlices)
+    slices.meter, slices.cameras = _Meter(floors), True
+    slices.spent_s, slices.parts, slices._mark = 0.0, [], None
+    for run_s in parts:
+        slices.trial(1.0, 1)
+        slices.parts[-1] = (run_s, slices.parts[-1][1])
+    return slices
+
+
+def test_the_floor_is_the_sum_of_its_slices_and_its_quarters_are_said(capsys):
+    steady = _slices([1.5] * 8, [(0.5, 0.5)] * 8).report(12.0, {"physics": 4.4, "render": 4.8})
+    assert steady["floor_s"] == 8.0 and steady["ratio_to_floor"] == 1.5
+    assert steady["ratio_by_quarter"] == [1.5] * 4
+    assert steady["physics_stage_over_bare"] == 1.1 and steady["render_stage_over_bare"] == 1.2
     assert capsys.readouterr().err == ""
-    slowed = _floor_with(monkeypatch, 2.6, (0.01, 0.1))
-    assert slowed["floor_drift"] == 0.3
+    # The last quarter's trials ran at twice the cost of the first's against the same floor.
+    moved = _slices([1.0, 1.0, 1.5, 1.5, 1.5, 1.5, 2.0, 2.0], [(0.5, 0.5)] * 8)
+    assert moved.report(12.0, {})["ratio_by_quarter"] == [1.0, 1.5, 1.5, 2.0]
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "speed changed while this ran (the floor +30%" in err
+    assert err.count("\n") == 1 and "moved from 1.00 to 2.00 between quarters" in err
+
+
+def test_the_slices_time_is_kept_out_of_the_run():
+    from tamwg_mj.commands.bench_floor import FloorSlices
+
+    slices = FloorSlices.__new__(FloorSlices)
+    slices.meter, slices.cameras = _Meter([(0.0, 0.0)]), False
+    slices.spent_s, slices.parts, slices._mark = 0.0, [], None
+    slices.start()
+    slices.trial(1.0, 5)
+    assert slices.spent_s >= 0 and slices.parts[0][0] >= 0
+    assert slices.meter.render_sets == 0          # no cameras: no renders in the floor
 
 
 def test_start_up_loads_perceptions_kernels_before_the_run(tmp_path, write_toml, capsys,

@@ -1,8 +1,9 @@
 """``tamwg bench``: time one full default run, stage by stage.
 
 Prints one JSON object: wall time and the share of each stage (rendering, perception, model,
-physics, recording, other), simulated seconds per wall second, the cost per decision, and the
-cost of a bare model step (ideal percepts, no world).
+physics, recording, other), simulated seconds per wall second, the cost per decision, the
+cost of a bare model step (ideal percepts, no world) and, for the physics world, the run over
+its floor (bench_floor.py).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from typing import Callable
 
 from perception.compass import heading_vector
 from tamwg_mj.commands.args import count
+from tamwg_mj.commands.bench_floor import FloorSlices
 from tamwg_mj.commands.run import add_run_arguments, config_from_args
 from tamwg_mj.config.run import RunConfig
 from tamwg_mj.errors import UserError
@@ -113,9 +115,9 @@ def main(args: argparse.Namespace) -> int:
     if args.model_steps < 7:
         raise UserError(f"--model-steps {args.model_steps}: must be >= 7 (seven timed batches)")
     cfg = config_from_args(args)
-    # The floor's rates before the run, from a sample; the whole floor is measured after it:
-    # the two tell whether the machine's speed changed while the bench ran (it does, here).
-    before = _floor_rates(cfg) if cfg.world == "physics" else None
+    # The floor, in slices beside the run's trials (bench_floor.py): its own world, made
+    # before the run's start-up is timed.
+    slices = FloorSlices(cfg) if cfg.world == "physics" else None
     # Start-up, timed apart from the run: the world's model, its cameras' GL context, and the
     # compiled kernels' import and caches, the model's and perception's (a sweep's forked
     # seeds inherit the kernels from their warm server; a run makes its GL context and loads
@@ -150,9 +152,13 @@ def main(args: argparse.Namespace) -> int:
                 rec_s[0] += time.perf_counter() - t
             if progress is not None:
                 progress.trial(rec)     # its few microseconds count as "other"
+            if slices is not None:
+                slices.trial(rec.sim_time_s, rec.decisions)
 
         progress = None if args.quiet else Progress(cfg, sys.stderr)
         t0 = time.perf_counter()
+        if slices is not None:
+            slices.start()
         storage: dict[str, float] = {}
         hooks = Hooks(on_step=on_step, on_trial=on_trial,
                       on_phase=recorder.phase if recorder else None)
@@ -160,10 +166,13 @@ def main(args: argparse.Namespace) -> int:
                                storage_s=storage)
         if recorder is not None:
             recorder.close()
-        wall = time.perf_counter() - t0
+        # The floor's slices ran between the trials: their time is not the run's.
+        wall = time.perf_counter() - t0 - (slices.spent_s if slices is not None else 0.0)
         if progress is not None:
             progress.close()
     world.close()
+    if slices is not None:
+        slices.close()
     stages = dict(getattr(world.inner, "timer", None).seconds) if hasattr(world.inner, "timer") \
         else {}
     stages["model"] = world.model_s
@@ -188,63 +197,13 @@ def main(args: argparse.Namespace) -> int:
         "bare_model_step_ms": _bare(cfg, args),
         "testing_correct_rate": summary["phases"].get("testing", {}).get("correct_rate"),
     }
-    if cfg.world == "physics":
-        out["floor"] = _floor(cfg, totals, wall, stages, before)
+    if slices is not None:
+        out["floor"] = slices.report(wall, stages)
     if args.env is not None:
         from tamwg_mj.envs.bench import env_bench
         out["env"] = env_bench(cfg, args.env)
     print(json.dumps(out, indent=2))
     return 0
-
-
-# The floor's sample before the run: about 0.4 s here (a default run's floor is about 3 s).
-SAMPLE_SIM_S = 100.0
-SAMPLE_RENDERS = 60
-DRIFT_WARN = 0.10
-
-
-def _floor_rates(cfg: RunConfig) -> tuple[float, float]:
-    """Seconds per simulated second of bare physics and per set of bare renders, sampled."""
-    from tamwg_mj.sim.floor import run_floor
-
-    renders = SAMPLE_RENDERS if cfg.perception.cameras else 0
-    f = run_floor(cfg.maze, cfg.robot, SAMPLE_SIM_S, renders)
-    return f["physics_s"] / SAMPLE_SIM_S, f["render_s"] / renders if renders else 0.0
-
-
-def _floor(cfg: RunConfig, totals: dict, wall: float, stages: dict[str, float],
-           before: tuple[float, float]) -> dict[str, float | None]:
-    """The run's floor measured here (sim/floor.py) after the run, and estimated from the
-    sample's rates before it; the floor is their mean. The run's wall time over it, and the
-    physics and render stages each over their own bare part (where the gap is)."""
-    from tamwg_mj.sim.floor import run_floor
-
-    renders = totals["decisions"] if cfg.perception.cameras else 0
-    after = run_floor(cfg.maze, cfg.robot, totals["sim_time_s"], renders)
-    pre_phys, pre_render = before[0] * totals["sim_time_s"], before[1] * renders
-    physics = (pre_phys + after["physics_s"]) / 2
-    render = (pre_render + after["render_s"]) / 2
-    floor_s = physics + render
-    pre_floor = pre_phys + pre_render
-    drift = after["floor_s"] / pre_floor - 1.0 if pre_floor > 0 else None
-    if drift is not None and abs(drift) > DRIFT_WARN:
-        print(f"bench: the machine's speed changed while this ran (the floor {drift:+.0%} "
-              "after the run against before it): run it again for figures to compare",
-              file=sys.stderr, flush=True)
-
-    def over(stage: float, bare: float) -> float | None:
-        return round(stage / bare, 3) if bare else None
-
-    # Four decimals: a short run's bare renders take a few ms, and three would blur the
-    # ratios a reader recomputes from the printed seconds.
-    return {"physics_s": round(physics, 4), "render_s": round(render, 4),
-            "floor_s": round(floor_s, 4),
-            "floor_before_s": round(pre_floor, 4),
-            "floor_after_s": round(after["floor_s"], 4),
-            "floor_drift": round(drift, 3) if drift is not None else None,
-            "ratio_to_floor": over(wall, floor_s),
-            "physics_stage_over_bare": over(stages.get("physics", 0.0), physics),
-            "render_stage_over_bare": over(stages.get("render", 0.0), render)}
 
 
 def _bare(cfg: RunConfig, args: argparse.Namespace) -> dict[str, float]:

@@ -1,10 +1,11 @@
 """The floor of a run: what its physics and its renders cost with nothing around them.
 
-``tamwg bench`` measures it in its own process, right after the run (and its rates from a
-sample before the run, to see the machine's speed change), and divides the run's wall time by
-it (``ratio_to_floor``): bare ``mj_step`` calls for the run's simulated time
-(the robot turning in place on its wheels, so the contacts are a run's), and bare renders of
-the three cameras, one set per decision.
+``tamwg bench`` measures it in its own process, in slices between the run's trials (a
+``FloorMeter``): after each trial, bare ``mj_step`` calls for the trial's simulated time (the
+robot turning in place on its wheels, so the contacts are a run's) and bare renders of the
+three cameras, one set per decision. The machine's speed moves by tens of per cent within
+minutes here; a slice taken beside each trial sees the speed the trial saw, where one floor
+taken before or after the run did not. ``run_floor`` is the whole floor at once.
 """
 
 from __future__ import annotations
@@ -19,26 +20,60 @@ from tamwg_mj.sim.world import World
 CHUNK = 1000      # mj_step calls per Python call
 
 
-def run_floor(maze: MazeConfig, robot: RobotConfig, sim_time_s: float,
-              renders: int) -> dict[str, float]:
-    """Seconds of bare physics for ``sim_time_s`` simulated seconds and of ``renders`` sets
-    of camera renders, in ``maze`` with ``robot``."""
-    with World(maze, robot) as world:
-        m, d = world.model, world.data
-        steps = max(0, round(sim_time_s / m.opt.timestep))
-        world.step(0.1, -0.1)          # the wheels turning: a run's contacts
+class FloorMeter:
+    """Bare physics and renders in a world of its own, measured in slices and summed."""
+
+    def __init__(self, maze: MazeConfig, robot: RobotConfig, *, render: bool = True) -> None:
+        self.world = World(maze, robot)
+        self.render = render
+        self.physics_s = 0.0
+        self.render_s = 0.0
+        self.steps = 0
+        self.render_sets = 0
+        self._sim_time_s = 0.0
+        self.world.step(0.1, -0.1)         # the wheels turning: a run's contacts
+        if render:
+            self.world.render()            # the GL context and buffers: start-up, not a slice
+
+    def measure(self, sim_time_s: float, renders: int) -> tuple[float, float]:
+        """One slice: bare steps up to ``sim_time_s`` more simulated seconds (rounded on the
+        running total, so the slices add up to the whole run's steps) and ``renders`` sets of
+        renders; its (physics, render) seconds."""
+        m, d = self.world.model, self.world.data
+        self._sim_time_s += sim_time_s
+        steps = max(0, round(self._sim_time_s / m.opt.timestep) - self.steps)
         t0 = time.perf_counter()
         done = 0
         while done < steps:
             n = min(CHUNK, steps - done)
             mujoco.mj_step(m, d, nstep=n)
             done += n
-        physics = time.perf_counter() - t0
-        if renders:
-            world.render()             # the GL context and buffers: not a run's per-decision cost
         t1 = time.perf_counter()
-        for _ in range(renders):
-            world.render()
-        render = time.perf_counter() - t1
-    return {"physics_s": physics, "render_s": render, "floor_s": physics + render,
-            "physics_steps": float(steps), "render_sets": float(renders)}
+        sets = renders if self.render else 0
+        for _ in range(sets):
+            self.world.render()
+        t2 = time.perf_counter()
+        self.steps += steps
+        self.render_sets += sets
+        self.physics_s += t1 - t0
+        self.render_s += t2 - t1
+        return t1 - t0, t2 - t1
+
+    def close(self) -> None:
+        self.world.close()
+
+    def __enter__(self) -> FloorMeter:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def run_floor(maze: MazeConfig, robot: RobotConfig, sim_time_s: float,
+              renders: int) -> dict[str, float]:
+    """Seconds of bare physics for ``sim_time_s`` simulated seconds and of ``renders`` sets
+    of camera renders, in ``maze`` with ``robot``, in one slice."""
+    with FloorMeter(maze, robot, render=renders > 0) as meter:
+        physics, render = meter.measure(sim_time_s, renders)
+        return {"physics_s": physics, "render_s": render, "floor_s": physics + render,
+                "physics_steps": float(meter.steps), "render_sets": float(meter.render_sets)}
