@@ -95,5 +95,20 @@ def main(argv: list[str] | None = None) -> int:
         return 2
 
 
+def entry() -> None:
+    """The ``tamwg`` program: ``main()``, then the interpreter's exit with SIGINT blocked. In
+    its shutdown Python has put SIGINT back to the system's default, so a Ctrl-C there
+    killed the process without a word after the command had finished and written its files."""
+    try:
+        code = main()
+    except KeyboardInterrupt:       # in the moment after main's own handler
+        print("tamwg: interrupted", file=sys.stderr)
+        code = 130
+    finally:
+        if hasattr(signal, "pthread_sigmask"):
+            signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    sys.exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()

@@ -274,6 +274,19 @@ def test_sigint_at_any_moment_prints_one_line(tmp_path, delay):
     assert proc.returncode == 0 or err.strip().splitlines() == ["tamwg: interrupted"], err
 
 
+def test_a_ctrl_c_while_the_program_exits_says_nothing_and_changes_nothing():
+    # The command has finished: a SIGINT in the interpreter's shutdown (here from an atexit
+    # callback) neither kills it by the signal nor prints a traceback.
+    code = ("import atexit, os, signal\n"
+            "from tamwg_mj import cli\n"
+            "cli.main = lambda: 0\n"
+            "atexit.register(lambda: os.kill(os.getpid(), signal.SIGINT))\n"
+            "cli.entry()\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=120)
+    assert (proc.returncode, proc.stderr) == (0, "")
+
+
 def _workers(out: Path) -> list[int]:
     """The processes writing a seed's log under ``out`` (a worker's output is its log, whether
     it was forked from the sweep's warm server or started as its own interpreter)."""
