@@ -76,9 +76,14 @@ def perceive(images: Images | None, cameras: Sequence[CameraModel], ranges: np.n
             raw = _frames_by_name(images, cameras)
             usable = {}
             for cam in cameras:
-                problem = frame_problem(raw[cam.name], cam)
+                frame = raw[cam.name]
+                if isinstance(frame, np.ndarray):
+                    # A view (a crop, channels reversed) would have the compiled loops build
+                    # a version for its layout mid-run; a copy is what they were built for.
+                    frame = np.ascontiguousarray(frame)
+                problem = frame_problem(frame, cam)
                 if problem is None:
-                    usable[cam.name] = raw[cam.name]
+                    usable[cam.name] = frame
                 else:
                     flags.append(f"{problem}:{cam.name}")
             if usable and cameras:

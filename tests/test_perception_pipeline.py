@@ -143,3 +143,22 @@ def test_water_is_seen_in_its_own_colour_only_when_looked_for(scan):
     assert thirsty.water is not None and abs(thirsty.water.bearing_deg + 90.0) < 1.5
     assert thirsty.water.distance_m == pytest.approx(1.5, rel=0.1)
     assert perceive(frames, CAMS, *scan, SCENE).water is None     # no thirst: not looked for
+
+
+def test_frames_that_are_views_give_the_same_percept_and_no_new_compiled_version(frames, scan):
+    # Channels reversed twice, or a crop of a wider buffer: the same pixels, other layouts.
+    from perception.compiled import kernels
+
+    kern = kernels()
+    before = {name: len(getattr(kern, name).signatures)
+              for name in ("frame_stats", "colour_labels", "blob_measures", "label_counts")}
+    seq = [frames[c.name] for c in CAMS]
+    wide = [np.concatenate([f, f], axis=1) for f in seq]
+    views = [[np.ascontiguousarray(f[..., ::-1])[..., ::-1] for f in seq],
+             [w[:, :f.shape[1]] for w, f in zip(wide, seq)]]
+    expected = perceive(seq, CAMS, *scan, SCENE)
+    for view in views:
+        assert not any(v.flags.c_contiguous for v in view)
+        assert perceive(view, CAMS, *scan, SCENE) == expected
+    after = {name: len(getattr(kern, name).signatures) for name in before}
+    assert after == before
