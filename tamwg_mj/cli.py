@@ -96,17 +96,18 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def entry() -> None:
-    """The ``tamwg`` program: ``main()``, then the interpreter's exit with SIGINT blocked. In
-    its shutdown Python has put SIGINT back to the system's default, so a Ctrl-C there
-    killed the process without a word after the command had finished and written its files."""
+    """The ``tamwg`` program: ``main()``, then the interpreter's exit with SIGINT ignored. In
+    its shutdown Python puts its own SIGINT handler back to the system's default, so a Ctrl-C
+    there killed the process without a word after the command had finished and written its
+    files. (Ignored, not blocked: a blocked signal still reaches another thread, such as
+    the recorder's, and its default action ends the process.)"""
     try:
         code = main()
     except KeyboardInterrupt:       # in the moment after main's own handler
         print("tamwg: interrupted", file=sys.stderr)
         code = 130
     finally:
-        if hasattr(signal, "pthread_sigmask"):
-            signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
     sys.exit(code)
 
 

@@ -274,13 +274,17 @@ def test_sigint_at_any_moment_prints_one_line(tmp_path, delay):
     assert proc.returncode == 0 or err.strip().splitlines() == ["tamwg: interrupted"], err
 
 
-def test_a_ctrl_c_while_the_program_exits_says_nothing_and_changes_nothing():
+@pytest.mark.parametrize("other_thread", [False, True])
+def test_a_ctrl_c_while_the_program_exits_says_nothing_and_changes_nothing(other_thread):
     # The command has finished: a SIGINT in the interpreter's shutdown (here from an atexit
-    # callback) neither kills it by the signal nor prints a traceback.
-    code = ("import atexit, os, signal\n"
+    # callback) neither kills it by the signal nor prints a traceback, also while another
+    # thread lives on (the recorder's do), which the kernel may hand the signal to.
+    code = ("import atexit, os, signal, threading, time\n"
             "from tamwg_mj import cli\n"
             "cli.main = lambda: 0\n"
-            "atexit.register(lambda: os.kill(os.getpid(), signal.SIGINT))\n"
+            + ("threading.Thread(target=time.sleep, args=(60,), daemon=True).start()\n"
+               if other_thread else "")
+            + "atexit.register(lambda: os.kill(os.getpid(), signal.SIGINT))\n"
             "cli.entry()\n")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           timeout=120)

@@ -99,16 +99,44 @@ def test_the_floor_is_the_sum_of_its_slices_and_its_quarters_are_said(capsys):
     assert err.count("\n") == 1 and "moved from 1.00 to 2.00 between quarters" in err
 
 
-def test_the_slices_time_is_kept_out_of_the_run():
-    from tamwg_mj.commands.bench_floor import FloorSlices
+def test_without_cameras_the_render_ratio_is_none():
+    report = _slices([1.0] * 4, [(0.5, 0.0)] * 4).report(4.0, {"physics": 2.2, "render": 0.0})
+    assert report["render_s"] == 0.0 and report["render_stage_over_bare"] is None
+    assert report["ratio_to_floor"] == 2.0 and report["ratio_by_quarter"] == [2.0] * 4
 
-    slices = FloorSlices.__new__(FloorSlices)
-    slices.meter, slices.cameras = _Meter([(0.0, 0.0)]), False
-    slices.spent_s, slices.parts, slices._mark = 0.0, [], None
-    slices.start()
-    slices.trial(1.0, 5)
-    assert slices.spent_s >= 0 and slices.parts[0][0] >= 0
-    assert slices.meter.render_sets == 0          # no cameras: no renders in the floor
+
+@pytest.mark.render
+def test_the_slices_time_is_kept_out_of_the_runs_time_and_its_checkpoint_clock(
+        tmp_path, write_toml, capsys, monkeypatch):
+    import time as clock
+
+    import tamwg_mj.api
+    from tamwg_mj.sim.floor import FloorMeter
+
+    real_measure, real_run = FloorMeter.measure, tamwg_mj.api.run_protocol
+    clocks = []
+
+    def slow_measure(self, sim_time_s, renders):       # each slice 1 s longer
+        clock.sleep(1.0)
+        return real_measure(self, sim_time_s, renders)
+
+    def run_protocol(cfg, out, **kw):
+        clocks.append(kw["clock"])
+        return real_run(cfg, out, **kw)
+
+    monkeypatch.setattr(FloorMeter, "measure", slow_measure)
+    monkeypatch.setattr(tamwg_mj.api, "run_protocol", run_protocol)
+    cfg = write_toml(short_protocol(training=1), "short.toml")
+    t0 = clock.perf_counter()
+    assert main(["bench", "--config", str(cfg), "--quiet", "--model-steps", "7"]) == 0
+    elapsed = clock.perf_counter() - t0
+    out = json.loads(capsys.readouterr().out)
+    slept = 1.0 * out["floor"]["slices"]
+    assert out["wall_time_s"] < elapsed - slept                  # not in the run's time
+    assert out["floor"]["floor_s"] < slept                       # nor in the floor's
+    # The checkpoint clock the runner got leaves the slices out as well.
+    run_clock = clocks[0]
+    assert clock.perf_counter() - run_clock() >= slept - 0.01
 
 
 def test_start_up_loads_perceptions_kernels_before_the_run(tmp_path, write_toml, capsys,

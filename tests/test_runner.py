@@ -94,3 +94,26 @@ def test_trial_lines_reach_the_disk_before_each_checkpoint_not_after_every_trial
     # Two phase ends, two checkpoints: each right after the lines it counts were synced.
     assert events == ["fsync lines=3", "checkpoint trials=3",
                       "fsync lines=6", "checkpoint trials=6"]
+
+
+def test_checkpoints_fall_due_on_the_clock_given(tmp_path, monkeypatch):
+    """``tamwg bench`` hands the runner a clock without its floor's slices: on a clock that
+    stands still only the phases' ends are due; on the wall clock every trial is."""
+    import tamwg_mj.runner.experiment as experiment
+
+    done: list[int] = []
+    real_write = experiment.write_checkpoint
+
+    def write(run_dir, agent, state):
+        done.append(state.trials_done)
+        return real_write(run_dir, agent, state)
+
+    monkeypatch.setattr(experiment, "write_checkpoint", write)
+    cfg = load_run_config(None, {"world": "kinematic", "checkpoint_every_s": 1e-9})
+    cfg = dataclasses.replace(cfg, phase=(PhaseConfig("habituation", 3, "none"),
+                                          PhaseConfig("training", 3, "left")))
+    run_experiment(cfg, tmp_path / "still", clock=lambda: 100.0)
+    assert done == [3, 6]
+    done.clear()
+    run_experiment(cfg, tmp_path / "wall")
+    assert done == [1, 2, 3, 4, 5, 6]

@@ -77,3 +77,17 @@ def test_run_floor_times_bare_physics_and_renders():
     assert floor["physics_steps"] == round(2.0 / RobotConfig().timestep)
     assert floor["render_sets"] == 3 and floor["physics_s"] > 0 and floor["render_s"] > 0
     assert floor["floor_s"] == pytest.approx(floor["physics_s"] + floor["render_s"])
+
+
+def test_floor_slices_add_up_to_the_whole_runs_steps_and_time_nothing_empty():
+    from tamwg_mj.config.maze import MazeConfig
+    from tamwg_mj.sim.floor import FloorMeter
+
+    dt = RobotConfig().timestep
+    with FloorMeter(MazeConfig(), RobotConfig(), render=False) as meter:
+        assert meter.measure(0.0, 0) == (0.0, 0.0)          # an empty slice takes no time
+        for _ in range(3):
+            physics, render = meter.measure(1.5 * dt, 4)     # 1.5 steps each: 2, 1, 2
+            assert render == 0.0                            # no cameras: no renders
+        assert meter.steps == round(4.5) and meter.render_sets == 0
+        assert meter.render_s == 0.0 and meter.physics_s > 0

@@ -122,57 +122,64 @@ def main(args: argparse.Namespace) -> int:
     # compiled kernels' import and caches, the model's and perception's (a sweep's forked
     # seeds inherit the kernels from their warm server; a run makes its GL context and loads
     # perception's kernels at its first percept).
-    t_start = time.perf_counter()
-    world = TimedWorld(make_world(cfg))
-    warm_up = getattr(world.inner, "warm_up", None)
-    if warm_up is not None:
-        warm_up()
-    fdl_kernel(cfg.fdl_backend)
-    kernels()
-    startup = time.perf_counter() - t_start
-    rec_s = [0.0]
-    recorder = None
-    with tempfile.TemporaryDirectory() as tmp:
-        if args.record:
-            from tamwg_mj.recording.recorder import Recorder
-            recorder = Recorder(cfg, Path(tmp) / "bench.rrd")
+    world = None
+    try:
+        t_start = time.perf_counter()
+        world = TimedWorld(make_world(cfg))
+        warm_up = getattr(world.inner, "warm_up", None)
+        if warm_up is not None:
+            warm_up()
+        fdl_kernel(cfg.fdl_backend)
+        kernels()
+        startup = time.perf_counter() - t_start
+        rec_s = [0.0]
+        recorder = None
+        with tempfile.TemporaryDirectory() as tmp:
+            if args.record:
+                from tamwg_mj.recording.recorder import Recorder
+                recorder = Recorder(cfg, Path(tmp) / "bench.rrd")
 
-        def on_step(sensed, decision, agent):
-            world.decided()
-            if recorder is not None:
-                t = time.perf_counter()
-                recorder.step(sensed, decision, agent)
-                rec_s[0] += time.perf_counter() - t
+            def on_step(sensed, decision, agent):
+                world.decided()
+                if recorder is not None:
+                    t = time.perf_counter()
+                    recorder.step(sensed, decision, agent)
+                    rec_s[0] += time.perf_counter() - t
 
-        def on_trial(rec):
-            world.decided()
-            if recorder is not None:
-                t = time.perf_counter()
-                recorder.trial(rec)
-                rec_s[0] += time.perf_counter() - t
-            if progress is not None:
-                progress.trial(rec)     # its few microseconds count as "other"
+            def on_trial(rec):
+                world.decided()
+                if recorder is not None:
+                    t = time.perf_counter()
+                    recorder.trial(rec)
+                    rec_s[0] += time.perf_counter() - t
+                if progress is not None:
+                    progress.trial(rec)     # its few microseconds count as "other"
+                if slices is not None:
+                    slices.trial(rec.sim_time_s, rec.decisions)
+
+            progress = None if args.quiet else Progress(cfg, sys.stderr)
+            t0 = time.perf_counter()
             if slices is not None:
-                slices.trial(rec.sim_time_s, rec.decisions)
-
-        progress = None if args.quiet else Progress(cfg, sys.stderr)
-        t0 = time.perf_counter()
+                slices.start()
+            storage: dict[str, float] = {}
+            hooks = Hooks(on_step=on_step, on_trial=on_trial,
+                          on_phase=recorder.phase if recorder else None)
+            # Checkpoints fall due on the run's own time, as in a run without the bench.
+            clock = slices.run_clock if slices is not None else time.perf_counter
+            summary = run_protocol(cfg, Path(tmp) / "run", hooks=hooks, world=world,
+                                   storage_s=storage, clock=clock)
+            if recorder is not None:
+                recorder.close()
+            # The floor's slices ran between the trials: their time is not the run's.
+            wall = time.perf_counter() - t0 - (slices.spent_s if slices is not None else 0.0)
+            if progress is not None:
+                progress.close()
+    finally:
+        # (a run that raised leaves no GL context behind either)
+        if world is not None:
+            world.close()
         if slices is not None:
-            slices.start()
-        storage: dict[str, float] = {}
-        hooks = Hooks(on_step=on_step, on_trial=on_trial,
-                      on_phase=recorder.phase if recorder else None)
-        summary = run_protocol(cfg, Path(tmp) / "run", hooks=hooks, world=world,
-                               storage_s=storage)
-        if recorder is not None:
-            recorder.close()
-        # The floor's slices ran between the trials: their time is not the run's.
-        wall = time.perf_counter() - t0 - (slices.spent_s if slices is not None else 0.0)
-        if progress is not None:
-            progress.close()
-    world.close()
-    if slices is not None:
-        slices.close()
+            slices.close()
     stages = dict(getattr(world.inner, "timer", None).seconds) if hasattr(world.inner, "timer") \
         else {}
     stages["model"] = world.model_s

@@ -33,6 +33,10 @@ class FloorSlices:
         """The run starts now."""
         self._mark = time.perf_counter()
 
+    def run_clock(self) -> float:
+        """``perf_counter`` less the slices' time so far: the run's own clock."""
+        return time.perf_counter() - self.spent_s
+
     def trial(self, sim_time_s: float, decisions: int) -> None:
         """A trial ended now: time its slice of the floor."""
         t0 = time.perf_counter()

@@ -151,23 +151,26 @@ def run_experiment(cfg: RunConfig, out_dir: Path, *, world: TrialWorld | None = 
                    on_phase: Callable[[str], None] | None = None,
                    resume: bool = False, force: bool = False,
                    folder: RunFolder | None = None,
-                   storage_s: dict[str, float] | None = None) -> dict:
+                   storage_s: dict[str, float] | None = None,
+                   clock: Callable[[], float] = time.perf_counter) -> dict:
     """Run the whole protocol (or the rest of it, with ``resume``); returns the summary.
 
     The run holds ``out_dir``'s lock throughout (``folder``: a RunFolder the caller has
     already locked). A fresh run needs an empty folder, or ``force`` to clear the run files
     in it; ``resume`` continues from the checkpoint, which must belong to ``cfg``.
     ``storage_s`` (for ``tamwg bench``) collects the seconds spent making the trial lines
-    durable and writing checkpoints.
+    durable and writing checkpoints; ``clock`` is the one ``checkpoint_every_s`` is counted
+    on (the bench's leaves out the time its floor's slices take between trials).
     """
     if folder is None:
         with RunFolder(out_dir) as own:
             return run_experiment(cfg, out_dir, world=world, on_trial=on_trial,
                                   on_step=on_step, on_phase=on_phase, resume=resume,
-                                  force=force, folder=own, storage_s=storage_s)
+                                  force=force, folder=own, storage_s=storage_s,
+                                  clock=clock)
     try:
         return _run_locked(cfg, out_dir, folder, world, on_trial, on_step, on_phase, resume,
-                           force, {} if storage_s is None else storage_s)
+                           force, {} if storage_s is None else storage_s, clock)
     except OSError as exc:
         if exc.errno in DISK_FULL:
             raise UserError(f"cannot write to run folder '{out_dir}' ({exc.strerror}): the "
@@ -207,7 +210,7 @@ def _begin(cfg: RunConfig, out_dir: Path, folder: RunFolder, agent: TamWgAgent, 
 def _run_locked(cfg: RunConfig, out_dir: Path, folder: RunFolder, world: TrialWorld | None,
                 on_trial: TrialHook | None, on_step: StepHook | None,
                 on_phase: Callable[[str], None] | None, resume: bool, force: bool,
-                storage_s: dict[str, float]) -> dict:
+                storage_s: dict[str, float], clock: Callable[[], float]) -> dict:
     wall0 = time.perf_counter()
     agent = build_agent(cfg)
     trials_path = out_dir / TRIALS_FILE
@@ -222,7 +225,7 @@ def _run_locked(cfg: RunConfig, out_dir: Path, folder: RunFolder, world: TrialWo
     try:
         with trials_path.open("a") as fh:
             last_phase = -1
-            last_checkpoint = time.perf_counter()
+            last_checkpoint = clock()
             while not protocol.finished:
                 nxt = protocol.next_trial()
                 if on_phase is not None and state.phase_index != last_phase:
@@ -248,12 +251,12 @@ def _run_locked(cfg: RunConfig, out_dir: Path, folder: RunFolder, world: TrialWo
                 # them resumes from the last and runs the trials since again, which gives the
                 # same lines (every draw is seeded by the run and the trial).
                 if phase_over or protocol.finished or \
-                        t1 - last_checkpoint >= cfg.checkpoint_every_s:
+                        clock() - last_checkpoint >= cfg.checkpoint_every_s:
                     # The lines the checkpoint counts reach the disk before it does: after a
                     # power loss a resume finds them all (it redoes any later ones).
                     os.fsync(fh.fileno())
                     write_checkpoint(out_dir, agent, state)
-                    last_checkpoint = time.perf_counter()
+                    last_checkpoint = clock()
                 t2 = time.perf_counter()
                 storage_s["trial_lines"] = storage_s.get("trial_lines", 0.0) + t1 - t0
                 storage_s["checkpoint"] = storage_s.get("checkpoint", 0.0) + t2 - t1

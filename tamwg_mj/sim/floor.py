@@ -42,22 +42,26 @@ class FloorMeter:
         m, d = self.world.model, self.world.data
         self._sim_time_s += sim_time_s
         steps = max(0, round(self._sim_time_s / m.opt.timestep) - self.steps)
-        t0 = time.perf_counter()
-        done = 0
-        while done < steps:
-            n = min(CHUNK, steps - done)
-            mujoco.mj_step(m, d, nstep=n)
-            done += n
-        t1 = time.perf_counter()
         sets = renders if self.render else 0
-        for _ in range(sets):
-            self.world.render()
-        t2 = time.perf_counter()
+        physics = render = 0.0          # (a part with nothing to do is not timed: 0, not 1e-7)
+        if steps:
+            t0 = time.perf_counter()
+            done = 0
+            while done < steps:
+                n = min(CHUNK, steps - done)
+                mujoco.mj_step(m, d, nstep=n)
+                done += n
+            physics = time.perf_counter() - t0
+        if sets:
+            t1 = time.perf_counter()
+            for _ in range(sets):
+                self.world.render()
+            render = time.perf_counter() - t1
         self.steps += steps
         self.render_sets += sets
-        self.physics_s += t1 - t0
-        self.render_s += t2 - t1
-        return t1 - t0, t2 - t1
+        self.physics_s += physics
+        self.render_s += render
+        return physics, render
 
     def close(self) -> None:
         self.world.close()
