@@ -64,6 +64,14 @@ def _scores(points: np.ndarray, devs_deg: np.ndarray, dirs_deg: tuple[float, ...
     return out
 
 
+def _refined(points: np.ndarray, centre: float, dirs: tuple[float, ...]) -> tuple[float, float]:
+    """The best turn of the fine vote within a coarse step of ``centre``, and its score."""
+    fine = centre + np.arange(-COARSE_STEP_DEG, COARSE_STEP_DEG + 1e-9, FINE_STEP_DEG)
+    scores = _scores(points, fine, dirs)
+    k = int(np.argmax(scores))
+    return float(fine[k]), float(scores[k])
+
+
 def fit_heading_correction(ranges: np.ndarray, angles_deg: np.ndarray, heading_deg: float,
                            wall_dirs_deg: tuple[float, ...]) -> float | None:
     """The correction (deg) to a believed heading that lines fitted through the scan points
@@ -78,8 +86,15 @@ def fit_heading_correction(ranges: np.ndarray, angles_deg: np.ndarray, heading_d
     half = wall_period_deg(dirs) / 2.0
     coarse = np.arange(-half, half, COARSE_STEP_DEG)
     best = float(coarse[int(np.argmax(_scores(believed, coarse, dirs)))])
-    fine = best + np.arange(-COARSE_STEP_DEG, COARSE_STEP_DEG + 1e-9, FINE_STEP_DEG)
-    best = float(fine[int(np.argmax(_scores(believed, fine, dirs)))])
+    best, score = _refined(believed, best, dirs)
+    if abs(best) > COARSE_STEP_DEG:
+        # Clean walls pile up in a peak narrower than the coarse step, which the coarse
+        # vote can fall between; with many short walls in view (a radial maze's centre)
+        # a chance alignment far away then won, and the compass turned a right heading by
+        # 20 degrees. So a far correction must out-vote the belief's own neighbourhood.
+        near, near_score = _refined(believed, 0.0, dirs)
+        if near_score >= score:
+            best = near
     lines = find_lines(believed, best, dirs)
     fit = fit_lines(believed, lines, best) if lines else None
     if fit is None or fit.n_used < 2 * MIN_LINE_POINTS:

@@ -84,6 +84,25 @@ def test_the_compass_on_a_radial_maze_with_diagonal_walls():
     assert len(e) >= 0.8 * len(poses) and np.percentile(e, 95) <= 2.0, np.percentile(e, 95)
 
 
+def test_at_the_radial_centre_a_right_heading_is_not_turned_by_a_chance_alignment():
+    """Clean ranges on the radial maze's centre: many short walls in view, too few for the
+    exact compass, and a coarse vote that falls between the true peak's narrow sides once let
+    a chance alignment 20 degrees away win (a robot on an O'Keefe probe was sent down the
+    wrong arm). Every believed heading within 1.5 degrees comes back within 1 degree."""
+    dirs = RADIAL.layout_maze.wall_directions_deg
+    cx, cy = 0.0, (RADIAL.layout_maze.bounds[2] + RADIAL.layout_maze.bounds[3]) / 2
+    rng = np.random.default_rng(7)
+    errs = []
+    for _ in range(300):
+        x, y = cx + rng.uniform(-0.15, 0.15), cy + rng.uniform(-0.15, 0.15)
+        h = 45.0 * int(rng.integers(-3, 5)) + rng.uniform(-2.0, 2.0)
+        r, a = synth.scan(RADIAL, (x, y, h), n_rays=64, fans=True)
+        believed = h + rng.uniform(-1.5, 1.5)
+        got = wall_heading_correction(r, a, believed, dirs)
+        errs.append(abs((believed + got - h + 180.0) % 360.0 - 180.0))
+    assert max(errs) <= 1.0, max(errs)
+
+
 def test_clean_walls_keep_the_exact_compass_and_too_few_points_give_none():
     pose = (0.0, 1.25, 93.0)
     r, a = synth.scan(T_MAZE, pose, n_rays=64, fans=True)
