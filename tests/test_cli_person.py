@@ -102,3 +102,28 @@ def test_two_runs_without_out_go_to_two_new_folders(tmp_path, monkeypatch, capsy
     assert "/<=8 " in err and "ETA " in err
     first = json.loads(captured.out[:captured.out.index("}\n{") + 1])
     assert first["world"] == "kinematic"
+
+
+def test_run_set_sets_a_key_as_the_file_would_and_refuses_what_it_cannot(tmp_path, capsys):
+    from tamwg_mj.cli import main
+
+    out = tmp_path / "wg"
+    assert main(["run", "--world", "kinematic", "--quiet", "--out", str(out),
+                 "--set", "model.lesion=wg", "--set", "trial.max_decisions=40"]) == 0
+    text = (out / "config.toml").read_text()
+    assert 'lesion = "wg"' in text and "max_decisions = 40" in text
+    capsys.readouterr()
+    for args, says in (
+            (["--set", "model.lesoin=wg"], "did you mean 'lesion'"),
+            (["--set", "model.lesion=none,wg"], "one value for one run, got 2"),
+            (["--set", "model.lesion=3"], "must be one of"),
+            (["--set", "model"], "expected KEY=VALUE"),
+            (["--set", "seed=3", "--seed", "4"], "both set it"),
+            (["--set", "model.lesion=wg", "--set", "model.lesion=tam"], "given twice")):
+        assert main(["run", "--world", "kinematic", "--quiet", "--out", str(tmp_path / "x"),
+                     *args]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and says in err, err
+    assert not (tmp_path / "x").exists()
+    assert main(["run", "--resume", str(out), "--set", "model.lesion=tam"]) == 2
+    assert "drop --config/--set" in capsys.readouterr().err

@@ -6,9 +6,11 @@ import argparse
 import json
 import sys
 from pathlib import Path
+from typing import Any
 
 from tamwg_mj.commands.args import seed as seed_arg
 from tamwg_mj.accel import check_backend
+from tamwg_mj.config.overrides import check_key, parse_value, split_values
 from tamwg_mj.config.run import FDL_BACKENDS, RunConfig, load_run_config
 from tamwg_mj.errors import UserError
 from tamwg_mj.runner.progress import Progress
@@ -25,6 +27,10 @@ def add_run_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--fdl-backend", choices=FDL_BACKENDS,
                    help="feature detector layers: numba (compiled, default) or numpy (the "
                    "reference code)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="set a config key as if the config file held it (repeatable): a TOML "
+                   "value, bare words as strings (--set model.lesion=wg); `tamwg config` "
+                   "lists the keys")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -46,11 +52,38 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=main)
 
 
+def settings_from_args(specs: list[str]) -> dict[str, Any]:
+    """``--set KEY=VALUE`` texts -> {key: value}, each key checked, one value each."""
+    out: dict[str, Any] = {}
+    for spec in specs:
+        key, eq, text = spec.partition("=")
+        key = key.strip()
+        if not eq or not key:
+            raise UserError(f"--set {spec!r}: expected KEY=VALUE (e.g. model.lesion=wg)")
+        if key in out:
+            raise UserError(f"--set {key} is given twice: give it once")
+        try:
+            check_key(RunConfig, key)
+        except UserError as exc:
+            raise UserError(f"--set {key!r}: {exc}") from None
+        values = split_values(text.strip(), f"--set {key}")
+        if len(values) > 1:
+            raise UserError(f"--set {key}: one value for one run, got {len(values)}; "
+                            f"tamwg sweep --set {key}={text.strip()} runs each")
+        out[key] = parse_value(values[0], f"--set {key}")
+    return out
+
+
 def config_from_args(args: argparse.Namespace) -> RunConfig:
-    """The run config from --config and the flags; refuses a backend that cannot run here."""
-    cfg = load_run_config(args.config, {"seed": args.seed, "world": args.world,
-                                        "fdl_backend": args.fdl_backend,
-                                        "activity": getattr(args, "activity", None)})
+    """The run config from --config, --set and the flags; refuses a backend that cannot run
+    here."""
+    settings = settings_from_args(getattr(args, "set", None) or [])
+    flags = {"seed": args.seed, "world": args.world, "fdl_backend": args.fdl_backend,
+             "activity": getattr(args, "activity", None)}
+    for key in settings:
+        if key in flags and flags[key] is not None:
+            raise UserError(f"--set {key} and --{key.replace('_', '-')} both set it: give one")
+    cfg = load_run_config(args.config, flags, settings)
     check_backend(cfg.fdl_backend)
     return cfg
 
@@ -62,9 +95,10 @@ def main(args: argparse.Namespace) -> int:
 
     if args.resume is not None:
         if args.config or args.seed is not None or args.world or args.fdl_backend or \
-                args.force or args.activity:
+                args.force or args.activity or args.set:
             raise UserError("--resume takes the config, seed and world from the run folder; "
-                            "drop --config/--seed/--world/--fdl-backend/--force/--activity")
+                            "drop --config/--set/--seed/--world/--fdl-backend/--force/"
+                            "--activity")
         if args.record is not None:
             raise UserError("--record cannot be combined with --resume (the recording would "
                             "hold only the resumed trials); record a fresh run instead")
