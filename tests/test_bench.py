@@ -78,7 +78,7 @@ def _slices(parts, floors):
     from tamwg_mj.commands.bench_floor import FloorSlices
 
     slices = FloorSlices.__new__(FloorSlices)
-    slices.meter, slices.cameras = _Meter(floors), True
+    slices.meters, slices.cameras = {"main": _Meter(floors)}, True
     slices.spent_s, slices.parts, slices._mark = 0.0, [], None
     for run_s in parts:
         slices.trial(1.0, 1)
@@ -170,10 +170,28 @@ def test_start_up_makes_the_cameras_gl_context_before_the_run(tmp_path, write_to
     real = tamwg_mj.api.run_protocol
 
     def run_protocol(cfg, out, **kw):
-        made.append(sorted(kw["world"].inner.world._renderers))
+        made.append({name: sorted(w.inner.world._renderers) for name, w in kw["world"].items()})
         return real(cfg, out, **kw)
 
     monkeypatch.setattr(tamwg_mj.api, "run_protocol", run_protocol)
     cfg = write_toml(short_protocol(training=1), "short.toml")
     assert main(["bench", "--config", str(cfg), "--quiet", "--model-steps", "7"]) == 0
-    assert made == [[(160, 120)]]
+    assert made == [{"main": [(160, 120)]}]
+
+
+@pytest.mark.render
+def test_a_probe_mazes_world_is_timed_and_floored_with_the_run(tmp_path, write_toml, capsys):
+    # Probes on a radial maze run in a world of their own: its stages are the run's (not
+    # "other"), and its trials' floor is measured in its own walls.
+    text = ('[mazes.radial]\npreset = "radial"\narm_length = 1.5\nplatform_radius = 0.75\n'
+            '[[phase]]\nname = "habituation"\ntrials = 1\nfood = "none"\n'
+            '[[phase]]\nname = "training"\ntrials = 2\nfood = "left"\nprobe_every = 2\n'
+            'probe_maze = "radial"\nprobe_start = "south"\n')
+    cfg = write_toml(text, "probes.toml")
+    assert main(["bench", "--config", str(cfg), "--quiet", "--model-steps", "7"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    stages, floor = out["stage_seconds"], out["floor"]
+    assert out["trials"] == 3 and floor["slices"] == 3
+    assert floor["render_sets"] == out["decisions"]
+    # Without the probe world's stages, its physics, renders and percepts were "other".
+    assert stages["other"] < 0.25 * out["wall_time_s"], stages

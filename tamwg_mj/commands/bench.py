@@ -111,24 +111,27 @@ def main(args: argparse.Namespace) -> int:
     from perception.compiled import kernels
     from tamwg_mj.accel import fdl_kernel
     from tamwg_mj.api import Hooks, make_world, run_protocol
+    from tamwg_mj.config.mazeset import maze_named, used_mazes
 
     if args.model_steps < 7:
         raise UserError(f"--model-steps {args.model_steps}: must be >= 7 (seven timed batches)")
     cfg = config_from_args(args)
-    # The floor, in slices beside the run's trials (bench_floor.py): its own world, made
+    # The floor, in slices beside the run's trials (bench_floor.py): worlds of its own, made
     # before the run's start-up is timed.
     slices = FloorSlices(cfg) if cfg.world == "physics" else None
-    # Start-up, timed apart from the run: the world's model, its cameras' GL context, and the
-    # compiled kernels' import and caches, the model's and perception's (a sweep's forked
-    # seeds inherit the kernels from their warm server; a run makes its GL context and loads
-    # perception's kernels at its first percept).
-    world = None
+    # Start-up, timed apart from the run: each maze's world (a probe maze's too) with its
+    # model and its cameras' GL context, and the compiled kernels' import and caches, the
+    # model's and perception's (a sweep's forked seeds inherit the kernels from their warm
+    # server; a run makes a world at its maze's first trial, a GL context and perception's
+    # kernels at its first percept).
+    worlds: dict[str, TimedWorld] = {}
     try:
         t_start = time.perf_counter()
-        world = TimedWorld(make_world(cfg))
-        warm_up = getattr(world.inner, "warm_up", None)
-        if warm_up is not None:
-            warm_up()
+        for name in used_mazes(cfg):
+            worlds[name] = TimedWorld(make_world(cfg, maze_named(cfg, name)))
+            warm_up = getattr(worlds[name].inner, "warm_up", None)
+            if warm_up is not None:
+                warm_up()
         fdl_kernel(cfg.fdl_backend)
         kernels()
         startup = time.perf_counter() - t_start
@@ -139,15 +142,19 @@ def main(args: argparse.Namespace) -> int:
                 from tamwg_mj.recording.recorder import Recorder
                 recorder = Recorder(cfg, Path(tmp) / "bench.rrd")
 
+            def decided() -> None:
+                for w in worlds.values():
+                    w.decided()
+
             def on_step(sensed, decision, agent):
-                world.decided()
+                decided()
                 if recorder is not None:
                     t = time.perf_counter()
                     recorder.step(sensed, decision, agent)
                     rec_s[0] += time.perf_counter() - t
 
             def on_trial(rec):
-                world.decided()
+                decided()
                 if recorder is not None:
                     t = time.perf_counter()
                     recorder.trial(rec)
@@ -155,7 +162,7 @@ def main(args: argparse.Namespace) -> int:
                 if progress is not None:
                     progress.trial(rec)     # its few microseconds count as "other"
                 if slices is not None:
-                    slices.trial(rec.sim_time_s, rec.decisions)
+                    slices.trial(rec.sim_time_s, rec.decisions, rec.maze)
 
             progress = None if args.quiet else Progress(cfg, sys.stderr)
             t0 = time.perf_counter()
@@ -166,7 +173,7 @@ def main(args: argparse.Namespace) -> int:
                           on_phase=recorder.phase if recorder else None)
             # Checkpoints fall due on the run's own time, as in a run without the bench.
             clock = slices.run_clock if slices is not None else time.perf_counter
-            summary = run_protocol(cfg, Path(tmp) / "run", hooks=hooks, world=world,
+            summary = run_protocol(cfg, Path(tmp) / "run", hooks=hooks, world=worlds,
                                    storage_s=storage, clock=clock)
             if recorder is not None:
                 recorder.close()
@@ -176,13 +183,17 @@ def main(args: argparse.Namespace) -> int:
                 progress.close()
     finally:
         # (a run that raised leaves no GL context behind either)
-        if world is not None:
-            world.close()
+        for w in worlds.values():
+            w.close()
         if slices is not None:
             slices.close()
-    stages = dict(getattr(world.inner, "timer", None).seconds) if hasattr(world.inner, "timer") \
-        else {}
-    stages["model"] = world.model_s
+    # Each maze's world keeps its own stage times: the run's are their sums.
+    stages: dict[str, float] = {}
+    for w in worlds.values():
+        for stage, seconds in getattr(w.inner, "timer", None).seconds.items() \
+                if hasattr(w.inner, "timer") else ():
+            stages[stage] = stages.get(stage, 0.0) + seconds
+    stages["model"] = sum(w.model_s for w in worlds.values())
     stages["recording"] = rec_s[0]
     stages["other"] = max(0.0, wall - sum(stages.values()))
     totals = summary["totals"]

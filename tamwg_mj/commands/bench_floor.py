@@ -11,6 +11,7 @@ from __future__ import annotations
 import sys
 import time
 
+from tamwg_mj.config.mazeset import MAIN
 from tamwg_mj.config.run import RunConfig
 
 QUARTERS = 4
@@ -21,9 +22,13 @@ class FloorSlices:
     """The run's trials and the floor's slices beside them."""
 
     def __init__(self, cfg: RunConfig) -> None:
+        from tamwg_mj.config.mazeset import maze_named, used_mazes
         from tamwg_mj.sim.floor import FloorMeter
 
-        self.meter = FloorMeter(cfg.maze, cfg.robot, render=cfg.perception.cameras)
+        # A meter per maze of the run: a probe maze's trials are measured in its own walls.
+        self.meters = {name: FloorMeter(maze_named(cfg, name), cfg.robot,
+                                        render=cfg.perception.cameras)
+                       for name in used_mazes(cfg)}
         self.cameras = cfg.perception.cameras
         self.spent_s = 0.0                         # the slices' wall time, not the run's
         self.parts: list[tuple[float, float]] = []  # (run s, floor s) per trial
@@ -37,25 +42,29 @@ class FloorSlices:
         """``perf_counter`` less the slices' time so far: the run's own clock."""
         return time.perf_counter() - self.spent_s
 
-    def trial(self, sim_time_s: float, decisions: int) -> None:
-        """A trial ended now: time its slice of the floor."""
+    def trial(self, sim_time_s: float, decisions: int, maze: str = MAIN) -> None:
+        """A trial in ``maze`` (a name of the run's mazes) ended now: time its slice."""
         t0 = time.perf_counter()
         run_s = t0 - (self._mark if self._mark is not None else t0)
-        physics, render = self.meter.measure(sim_time_s, decisions if self.cameras else 0)
+        meter = self.meters.get(maze) or self.meters[MAIN]
+        physics, render = meter.measure(sim_time_s, decisions if self.cameras else 0)
         t1 = time.perf_counter()
         self.spent_s += t1 - t0
         self.parts.append((run_s, physics + render))
         self._mark = t1
 
     def close(self) -> None:
-        self.meter.close()
+        for meter in self.meters.values():
+            meter.close()
 
     def report(self, wall_s: float, stages: dict[str, float]) -> dict[str, object]:
         """The floor, the run's wall time (``wall_s``, slices excluded) over it, the physics
         and render stages each over their bare part, and the ratio per quarter of the trials;
         a line on stderr when the quarters differ by more than SPREAD_WARN."""
-        m = self.meter
-        floor_s = m.physics_s + m.render_s
+        meters = self.meters.values()
+        physics_s = sum(m.physics_s for m in meters)
+        render_s = sum(m.render_s for m in meters)
+        floor_s = physics_s + render_s
         quarters = _quarters(self.parts)
         if len(quarters) > 1 and min(quarters) > 0 and \
                 max(quarters) / min(quarters) - 1 > SPREAD_WARN:
@@ -68,13 +77,13 @@ class FloorSlices:
 
         # Four decimals: a short run's bare renders take a few ms, and three would blur the
         # ratios a reader recomputes from the printed seconds.
-        return {"physics_s": round(m.physics_s, 4), "render_s": round(m.render_s, 4),
-                "floor_s": round(floor_s, 4), "physics_steps": m.steps,
-                "render_sets": m.render_sets, "slices": len(self.parts),
+        return {"physics_s": round(physics_s, 4), "render_s": round(render_s, 4),
+                "floor_s": round(floor_s, 4), "physics_steps": sum(m.steps for m in meters),
+                "render_sets": sum(m.render_sets for m in meters), "slices": len(self.parts),
                 "ratio_to_floor": over(wall_s, floor_s),
                 "ratio_by_quarter": [round(q, 3) for q in quarters],
-                "physics_stage_over_bare": over(stages.get("physics", 0.0), m.physics_s),
-                "render_stage_over_bare": over(stages.get("render", 0.0), m.render_s)}
+                "physics_stage_over_bare": over(stages.get("physics", 0.0), physics_s),
+                "render_stage_over_bare": over(stages.get("render", 0.0), render_s)}
 
 
 def _quarters(parts: list[tuple[float, float]]) -> list[float]:

@@ -16,7 +16,7 @@ import math
 import os
 import time
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Mapping
 
 from tamwg_mj.accel import fdl_kernel
 from tamwg_mj.activity import open_activity
@@ -59,11 +59,16 @@ def make_world(cfg: RunConfig, maze: MazeConfig | None = None) -> TrialWorld:
 
 class MazeWorlds:
     """One world per maze of the run, each built when its first trial comes; the rat is
-    carried between them. ``main``: a world the caller made for ``[maze]`` (kept open)."""
+    carried between them. ``main``: a world the caller made for ``[maze]``, or the caller's
+    worlds by maze name (kept open: the caller closes them)."""
 
-    def __init__(self, cfg: RunConfig, main: TrialWorld | None = None) -> None:
+    def __init__(self, cfg: RunConfig,
+                 main: TrialWorld | Mapping[str, TrialWorld] | None = None) -> None:
         self.cfg = cfg
-        self.given = {MAIN: main} if main is not None else {}
+        if isinstance(main, Mapping):
+            self.given = dict(main)
+        else:
+            self.given = {MAIN: main} if main is not None else {}
         self.own: dict[str, TrialWorld] = {}
 
     def get(self, plan: TrialPlan) -> TrialWorld:
@@ -146,7 +151,8 @@ def build_agent(cfg: RunConfig) -> TamWgAgent:
                       cfg.seed, fdl_kernel=fdl_kernel(cfg.fdl_backend))
 
 
-def run_experiment(cfg: RunConfig, out_dir: Path, *, world: TrialWorld | None = None,
+def run_experiment(cfg: RunConfig, out_dir: Path, *,
+                   world: TrialWorld | Mapping[str, TrialWorld] | None = None,
                    on_trial: TrialHook | None = None, on_step: StepHook | None = None,
                    on_phase: Callable[[str], None] | None = None,
                    resume: bool = False, force: bool = False,
@@ -158,6 +164,7 @@ def run_experiment(cfg: RunConfig, out_dir: Path, *, world: TrialWorld | None = 
     The run holds ``out_dir``'s lock throughout (``folder``: a RunFolder the caller has
     already locked). A fresh run needs an empty folder, or ``force`` to clear the run files
     in it; ``resume`` continues from the checkpoint, which must belong to ``cfg``.
+    ``world``: the world of ``[maze]``, or worlds by maze name (others are built as needed).
     ``storage_s`` (for ``tamwg bench``) collects the seconds spent making the trial lines
     durable and writing checkpoints; ``clock`` is the one ``checkpoint_every_s`` is counted
     on (the bench's leaves out the time its floor's slices take between trials).
@@ -207,7 +214,8 @@ def _begin(cfg: RunConfig, out_dir: Path, folder: RunFolder, agent: TamWgAgent, 
     return RunState(run_id=run_id), []
 
 
-def _run_locked(cfg: RunConfig, out_dir: Path, folder: RunFolder, world: TrialWorld | None,
+def _run_locked(cfg: RunConfig, out_dir: Path, folder: RunFolder,
+                world: TrialWorld | Mapping[str, TrialWorld] | None,
                 on_trial: TrialHook | None, on_step: StepHook | None,
                 on_phase: Callable[[str], None] | None, resume: bool, force: bool,
                 storage_s: dict[str, float], clock: Callable[[], float]) -> dict:
