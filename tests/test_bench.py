@@ -180,18 +180,35 @@ def test_start_up_makes_the_cameras_gl_context_before_the_run(tmp_path, write_to
 
 
 @pytest.mark.render
-def test_a_probe_mazes_world_is_timed_and_floored_with_the_run(tmp_path, write_toml, capsys):
+def test_a_probe_mazes_world_is_timed_and_floored_with_the_run(tmp_path, write_toml, capsys,
+                                                               monkeypatch):
     # Probes on a radial maze run in a world of their own: its stages are the run's (not
     # "other"), and its trials' floor is measured in its own walls.
     text = ('[mazes.radial]\npreset = "radial"\narm_length = 1.5\nplatform_radius = 0.75\n'
             '[[phase]]\nname = "habituation"\ntrials = 1\nfood = "none"\n'
             '[[phase]]\nname = "training"\ntrials = 2\nfood = "left"\nprobe_every = 2\n'
             'probe_maze = "radial"\nprobe_start = "south"\n')
+    import tamwg_mj.api
+
+    given = []
+    real = tamwg_mj.api.run_protocol
+
+    def run_protocol(cfg, out, **kw):
+        given.append(kw["world"])
+        return real(cfg, out, **kw)
+
+    monkeypatch.setattr(tamwg_mj.api, "run_protocol", run_protocol)
     cfg = write_toml(text, "probes.toml")
     assert main(["bench", "--config", str(cfg), "--quiet", "--model-steps", "7"]) == 0
     out = json.loads(capsys.readouterr().out)
     stages, floor = out["stage_seconds"], out["floor"]
     assert out["trials"] == 3 and floor["slices"] == 3
     assert floor["render_sets"] == out["decisions"]
-    # Without the probe world's stages, its physics, renders and percepts were "other".
-    assert stages["other"] < 0.25 * out["wall_time_s"], stages
+    # The run got a timed world per maze, and the stages are their sums (the probe world's
+    # physics, renders and percepts were "other" before).
+    worlds = given[0]
+    assert sorted(worlds) == ["main", "radial"]
+    for stage in ("physics", "render", "perception"):
+        parts = [w.inner.timer.seconds[stage] for w in worlds.values()]
+        assert min(parts) > 0 and stages[stage] == round(sum(parts), 4)
+    assert stages["model"] == round(sum(w.model_s for w in worlds.values()), 4)
