@@ -46,7 +46,7 @@ class FloorSlices:
         """A trial in ``maze`` (a name of the run's mazes) ended now: time its slice."""
         t0 = time.perf_counter()
         run_s = t0 - (self._mark if self._mark is not None else t0)
-        meter = self.meters.get(maze) or self.meters[MAIN]
+        meter = self.meters[maze]
         physics, render = meter.measure(sim_time_s, decisions if self.cameras else 0)
         t1 = time.perf_counter()
         self.spent_s += t1 - t0
