@@ -6,11 +6,10 @@ import argparse
 import json
 import sys
 from pathlib import Path
-from typing import Any
 
 from tamwg_mj.commands.args import seed as seed_arg
 from tamwg_mj.accel import check_backend
-from tamwg_mj.config.overrides import check_key, parse_value, split_values
+from tamwg_mj.config.overrides import parse_settings
 from tamwg_mj.config.run import FDL_BACKENDS, RunConfig, load_run_config
 from tamwg_mj.errors import UserError
 from tamwg_mj.runner.progress import Progress
@@ -52,32 +51,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=main)
 
 
-def settings_from_args(specs: list[str]) -> dict[str, Any]:
-    """``--set KEY=VALUE`` texts -> {key: value}, each key checked, one value each."""
-    out: dict[str, Any] = {}
-    for spec in specs:
-        key, eq, text = spec.partition("=")
-        key = key.strip()
-        if not eq or not key:
-            raise UserError(f"--set {spec!r}: expected KEY=VALUE (e.g. model.lesion=wg)")
-        if key in out:
-            raise UserError(f"--set {key} is given twice: give it once")
-        try:
-            check_key(RunConfig, key)
-        except UserError as exc:
-            raise UserError(f"--set {key!r}: {exc}") from None
-        values = split_values(text.strip(), f"--set {key}")
-        if len(values) > 1:
-            raise UserError(f"--set {key}: one value for one run, got {len(values)}; "
-                            f"tamwg sweep --set {key}={text.strip()} runs each")
-        out[key] = parse_value(values[0], f"--set {key}")
-    return out
-
-
 def config_from_args(args: argparse.Namespace) -> RunConfig:
     """The run config from --config, --set and the flags; refuses a backend that cannot run
     here."""
-    settings = settings_from_args(getattr(args, "set", None) or [])
+    settings = parse_settings(RunConfig, getattr(args, "set", None) or [])
     flags = {"seed": args.seed, "world": args.world, "fdl_backend": args.fdl_backend,
              "activity": getattr(args, "activity", None)}
     for key in settings:

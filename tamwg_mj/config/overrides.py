@@ -71,6 +71,38 @@ def split_values(text: str, what: str) -> list[str]:
     return items
 
 
+def split_setting(cls: type, spec: str, seen: Mapping[str, Any], example: str,
+                  flag: str = "--set") -> tuple[str, Any, str]:
+    """``KEY=TEXT`` -> (key, its annotated type in ``cls``, text): the key checked, and
+    refused when ``seen`` holds it; ``example`` shows the form in the message."""
+    key, eq, text = spec.partition("=")
+    key = key.strip()
+    shown = spec if spec.isprintable() else repr(spec)
+    if not eq or not key:
+        raise UserError(f"{flag} {shown}: expected {example}")
+    if key in seen:
+        raise UserError(f"{flag} {key} is given twice: give it in one {flag}")
+    try:
+        tp = check_key(cls, key)
+    except UserError as exc:
+        raise UserError(f"{flag} {key if key.isprintable() else repr(key)}: {exc}") from None
+    return key, tp, text.strip()
+
+
+def parse_settings(cls: type, specs: list[str], flag: str = "--set") -> dict[str, Any]:
+    """``KEY=VALUE`` texts -> {dotted key: value}: each key checked against ``cls``, given
+    once, with one value (``parse_value``'s)."""
+    out: dict[str, Any] = {}
+    for spec in specs:
+        key, _, text = split_setting(cls, spec, out, "KEY=VALUE (e.g. model.lesion=wg)", flag)
+        values = split_values(text, f"{flag} {key}")
+        if len(values) > 1:
+            raise UserError(f"{flag} {key}: one value for one run, got {len(values)}; "
+                            f"tamwg sweep --set {key}={text} runs each")
+        out[key] = parse_value(values[0], f"{flag} {key}")
+    return out
+
+
 def check_key(cls: type, key: str) -> Any:
     """The annotated type of dotted ``key`` in config dataclass ``cls``, which must name a
     value: every part a field, every part but the last a table, the last a value (not a

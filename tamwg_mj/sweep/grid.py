@@ -18,7 +18,7 @@ from typing import Any, Sequence
 
 from tamwg_mj.config.dump import toml_value as toml_text
 from tamwg_mj.config.loader import convert, read_toml, to_dict
-from tamwg_mj.config.overrides import check_key, parse_value, split_values
+from tamwg_mj.config.overrides import parse_value, split_setting, split_values
 from tamwg_mj.config.run import RunConfig, run_config_from
 from tamwg_mj.errors import UserError
 from tamwg_mj.sweep.scheduler import MAX_SEEDS
@@ -96,21 +96,12 @@ def parse_specs(specs: Sequence[str], n_seeds: int) -> list[tuple[str, Any, list
     """``--set`` texts -> (key, its type, value texts), keys checked, the run count capped."""
     out: list[tuple[str, Any, list[str]]] = []
     for spec in specs:
-        key, eq, values = spec.partition("=")
-        key = key.strip()
-        if not eq or not key:
-            raise UserError(f"--set {_shown(spec)}: expected KEY=V1,V2,... (e.g. "
-                            "model.lesion=none,wg)")
+        key = spec.partition("=")[0].strip()
         if key in _NOT_SET:
             raise UserError(f"--set {key}: {_NOT_SET[key]}")
-        try:
-            tp = check_key(RunConfig, key)
-        except UserError as exc:
-            raise UserError(f"--set {_shown(key)}: {exc}") from None
-        if any(key == k for k, _, _ in out):
-            raise UserError(f"--set {key} is given twice: give all its values in one "
-                            f"--set {key}=V1,V2")
-        out.append((key, tp, split_values(values.strip(), f"--set {key}")))
+        key, tp, values = split_setting(RunConfig, spec, {k: None for k, _, _ in out},
+                                        "KEY=V1,V2,... (e.g. model.lesion=none,wg)")
+        out.append((key, tp, split_values(values, f"--set {key}")))
     n_groups = math.prod(len(v) for _, _, v in out)        # before building any combination
     counts = " x ".join(f"{len(v)} {k}" for k, _, v in out)
     if n_groups > MAX_GROUPS:

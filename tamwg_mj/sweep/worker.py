@@ -139,13 +139,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--resume", action="store_true",
                    help="continue the run in --out from its checkpoint, if it holds one")
     args = p.parse_args(argv)
-    from tamwg_mj.config.overrides import parse_value
+    from tamwg_mj.config.overrides import parse_settings
+    from tamwg_mj.config.run import RunConfig
     from tamwg_mj.errors import UserError
     try:
-        settings = {}
-        for item in args.set:
-            key, _, text = item.partition("=")
-            settings[key] = parse_value(text, f"--set {key}")
+        settings = parse_settings(RunConfig, args.set)
         run_seed(args.config, args.seed, args.world, args.out, args.fdl_backend, settings,
                  resume=args.resume)
     except UserError as exc:
