@@ -4,6 +4,7 @@ timed apart from the run."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -212,3 +213,17 @@ def test_a_probe_mazes_world_is_timed_and_floored_with_the_run(tmp_path, write_t
         parts = [w.inner.timer.seconds[stage] for w in worlds.values()]
         assert min(parts) > 0 and stages[stage] == round(sum(parts), 4)
     assert stages["model"] == round(sum(w.model_s for w in worlds.values()), 4)
+
+
+_CONFIGS = sorted(p.name for p in (Path(__file__).resolve().parents[1] / "configs").glob("*.toml"))
+
+
+@pytest.mark.parametrize("name", _CONFIGS)
+def test_the_bench_runs_every_shipped_config(name, capsys):
+    # Every protocol a user is shown (water, blocks, probe mazes) goes through the bench's
+    # timed worlds (a kinematic run: seconds each).
+    config = Path(__file__).resolve().parents[1] / "configs" / name
+    assert main(["bench", "--world", "kinematic", "--config", str(config), "--quiet",
+                 "--model-steps", "7"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["trials"] > 0 and out["decisions"] > 0

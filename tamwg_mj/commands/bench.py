@@ -53,9 +53,10 @@ class TimedWorld:
 
     def start_trial(self, *, food_xy: tuple[float, float] | None,
                     start_pose: tuple[float, float, float], trial: int,
+                    water_xy: tuple[float, float] | None = None,
                     blocks: tuple[str, ...] = ()) -> None:
         self.inner.start_trial(food_xy=food_xy, start_pose=start_pose, trial=trial,
-                               blocks=blocks)
+                               water_xy=water_xy, blocks=blocks)
 
     def sense(self) -> Sensed:
         s = self.inner.sense()
