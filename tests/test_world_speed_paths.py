@@ -69,14 +69,15 @@ def test_motion_observation_reads_the_fan_only_when_asked(world):
 
 
 @pytest.mark.render
-def test_run_floor_times_bare_physics_and_renders():
+def test_a_floor_slice_times_bare_physics_and_renders():
     from tamwg_mj.config.maze import MazeConfig
-    from tamwg_mj.sim.floor import run_floor
+    from tamwg_mj.sim.floor import FloorMeter
 
-    floor = run_floor(MazeConfig(), RobotConfig(), 2.0, 3)
-    assert floor["physics_steps"] == round(2.0 / RobotConfig().timestep)
-    assert floor["render_sets"] == 3 and floor["physics_s"] > 0 and floor["render_s"] > 0
-    assert floor["floor_s"] == pytest.approx(floor["physics_s"] + floor["render_s"])
+    with FloorMeter(MazeConfig(), RobotConfig()) as meter:
+        physics, render = meter.measure(2.0, 3)
+        assert meter.steps == round(2.0 / RobotConfig().timestep) and meter.render_sets == 3
+        assert physics > 0 and render > 0
+        assert (meter.physics_s, meter.render_s) == (physics, render)
 
 
 def test_floor_slices_add_up_to_the_whole_runs_steps_and_time_nothing_empty():

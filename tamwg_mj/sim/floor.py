@@ -5,7 +5,7 @@
 robot turning in place on its wheels, so the contacts are a run's) and bare renders of the
 three cameras, one set per decision. The machine's speed moves by tens of per cent within
 minutes here; a slice taken beside each trial sees the speed the trial saw, where one floor
-taken before or after the run did not. ``run_floor`` is the whole floor at once.
+taken before or after the run did not.
 """
 
 from __future__ import annotations
@@ -71,13 +71,3 @@ class FloorMeter:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
-
-
-def run_floor(maze: MazeConfig, robot: RobotConfig, sim_time_s: float,
-              renders: int) -> dict[str, float]:
-    """Seconds of bare physics for ``sim_time_s`` simulated seconds and of ``renders`` sets
-    of camera renders, in ``maze`` with ``robot``, in one slice."""
-    with FloorMeter(maze, robot, render=renders > 0) as meter:
-        physics, render = meter.measure(sim_time_s, renders)
-        return {"physics_s": physics, "render_s": render, "floor_s": physics + render,
-                "physics_steps": float(meter.steps), "render_sets": float(meter.render_sets)}
