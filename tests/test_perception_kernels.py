@@ -180,6 +180,38 @@ def test_scan_band_tables_are_the_reference() -> None:
     assert clear(np.empty((0, 2)), widths).shape == (0, 8)
 
 
+def test_the_pruned_band_table_is_the_full_loop() -> None:
+    """``band_table`` tests only the origins near a point's band; ``band_table_full`` tests
+    all. Origins along a line (evenly spaced, as the judged positions are) and scattered,
+    points right at a band's edge, NaN and inf, widths of zero and inf, far coordinates."""
+    rng = np.random.default_rng(11)
+    for i in range(3000):
+        n, kn = int(rng.integers(0, 40)), int(rng.integers(0, 25))
+        pts = rng.uniform(-3, 3, (n, 2)) * float(rng.choice([1.0, 1.0, 1e3, 1e8]))
+        turn = math.radians(45 * int(rng.integers(8)))
+        origins = np.arange(kn)[:, None] * 0.04 * np.array([math.cos(turn), math.sin(turn)])
+        if i % 3 == 0:
+            origins = rng.uniform(-2, 2, (kn, 2))
+        if i % 11 == 0 and kn:
+            origins[rng.random(kn) < 0.3] = np.nan
+        d = np.radians(np.arange(8) * 45.0) if i % 2 else rng.uniform(-math.pi, math.pi, 8)
+        ux, uy = np.cos(d), np.sin(d)
+        if i % 2:
+            ux[0], uy[0] = 1.0, 0.0
+        widths = rng.choice([0.11, 0.2, 2.0, 0.0, np.inf], 8) if i % 4 else rng.uniform(0, .3, 8)
+        if n and kn and i % 5 == 0:         # points on a band's edge as seen from an origin
+            for j in range(n):
+                o, k = int(rng.integers(kn)), int(rng.integers(8))
+                side = float(rng.choice([-1.0, 1.0])) * (widths[k] if np.isfinite(widths[k]) else .1)
+                pts[j] = origins[o] + rng.uniform(-1, 2) * np.array([ux[k], uy[k]]) \
+                    + side * np.array([-uy[k], ux[k]])
+        if n and i % 7 == 0:
+            pts[rng.random(n) < 0.2] = rng.choice([np.nan, np.inf, -np.inf])
+        for exact in (True, False):
+            args = (pts, origins, ux, uy, widths, exact)
+            assert same(K.band_table(*args), K.band_table_full(*args)), (i, exact)
+
+
 def test_seen_masks_are_the_reference() -> None:
     rng = np.random.default_rng(4)
     for i in range(300):
