@@ -38,6 +38,32 @@ def _sorted_by_key(q: np.ndarray, ids: np.ndarray) -> tuple[np.ndarray, np.ndarr
     return q[order], ids[order]
 
 
+FEW_ORIGINS = 4     # up to this many origins, windows cost more than they save
+
+
+@numba.njit(cache=True, nogil=True)
+def _band_table_all(pts: np.ndarray, origins: np.ndarray, ux: np.ndarray, uy: np.ndarray,
+                    widths: np.ndarray, x_axis_exact: bool) -> np.ndarray:
+    """``band_table`` testing every origin against every point (for a few origins)."""
+    k_n, d_n, n_n = origins.shape[0], ux.size, pts.shape[0]
+    out = np.full((k_n, d_n), _INF)
+    for i in range(k_n):
+        x0, y0 = origins[i, 0], origins[i, 1]
+        for n in range(n_n):
+            rx = pts[n, 0] - x0
+            ry = pts[n, 1] - y0
+            for k in range(d_n):
+                if x_axis_exact and ux[k] == 1.0 and uy[k] == 0.0:
+                    along = rx
+                    lat = abs(ry)
+                else:
+                    along = rx * ux[k] + ry * uy[k]
+                    lat = abs(ry * ux[k] - rx * uy[k])
+                if along > 0 and lat < widths[k] and along < out[i, k]:
+                    out[i, k] = along
+    return out
+
+
 @numba.njit(cache=True, nogil=True)
 def _spacing(qs: np.ndarray) -> tuple[float, float, float]:
     """Sorted keys as an even progression: its start, step and the largest departure of a
@@ -87,8 +113,10 @@ def band_table(pts: np.ndarray, origins: np.ndarray, ux: np.ndarray, uy: np.ndar
     with the formula above, so the table is the full loop's, bit for bit, at a fraction of
     its cost (a point blocks a band over a few origins, not all)."""
     k_n, d_n, n_n = origins.shape[0], ux.size, pts.shape[0]
+    if k_n <= FEW_ORIGINS:
+        return _band_table_all(pts, origins, ux, uy, widths, x_axis_exact)
     out = np.full((k_n, d_n), _INF)
-    if k_n == 0 or n_n == 0:
+    if n_n == 0:
         return out
     reach = 0.0
     for i in range(k_n):
