@@ -122,14 +122,15 @@ class AffordanceEvidence:
             return tuple(rat.turns), True
         prior, ahead = self._prior(rat)
         after_move = isinstance(self._expect, tuple)
-        if seen.any():
+        any_seen = bool(seen.any())
+        if any_seen:
             self.evidence = np.maximum(seen, self.decay * prior)
         elif self._expect != IN_PLACE:
             self.evidence = prior                 # nothing seen: no evidence either way
         self._expect = IN_PLACE                   # a look again is taken from here
         self.looks += 1
         believed = self.evidence >= self.threshold
-        conclusive = seen.any() and not np.any(believed & (seen == 0))
+        conclusive = any_seen and not np.any(believed & (seen == 0))
         # A dead end (one way only) met after a move that did not expect it is looked at again:
         # a false one turns the rat back mid-corridor, and every place on the way back is new.
         if conclusive and after_move and seen.sum() == 1 and \

@@ -44,6 +44,10 @@ class AffordancesSL:
         self.current: int | None = None
         self.previous: int | None = None
         self.last_delta = 0.0
+        # patterns.sum(axis=1), kept as patterns change (a cache, not state): it is rebuilt
+        # whenever ``patterns`` is another array than the one it was summed from.
+        self._totals = np.zeros(0)
+        self._totals_of: np.ndarray | None = None
 
     @property
     def n_states(self) -> int:
@@ -58,17 +62,22 @@ class AffordancesSL:
     def recognise(self, afdl: np.ndarray, turns: Iterable[float] = ()) -> tuple[int, bool]:
         """Activate (or create) the state of pattern ``afdl``, perceived with the open
         ``turns`` (degrees, egocentric); returns (state, changed)."""
-        sims = similarities(afdl, self.patterns)
+        if self._totals_of is not self.patterns:
+            self._totals, self._totals_of = self.patterns.sum(axis=1), self.patterns
+        sims = similarities(afdl, self.patterns, self._totals)
         ways = forward_ways(turns)
         if sims.size and sims.max() >= self.p.similarity:
             state = int(np.argmax(sims))
             self.patterns[state] = afdl
+            self._totals[state] = self.patterns[state].sum()    # (a row's sum is its axis-1 sum)
         elif self.p.choice_transfer and (known := self.choice_point_within(ways)) is not None:
             state = known       # the known choice point keeps its own pattern
         else:
             state = self.n_states
             self.ways = np.vstack([self.ways, ways[None, :]])
             self.patterns = np.vstack([self.patterns, afdl[None, :]])
+            self._totals = np.append(self._totals, self.patterns[state].sum())
+            self._totals_of = self.patterns
             self.value = np.append(self.value, 0.0)
             self.actors = np.vstack([self.actors, np.zeros((1, N_DIRECTIONS))])
             self.traces = np.vstack([self.traces, np.zeros((1, N_DIRECTIONS))])

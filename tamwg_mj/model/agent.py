@@ -200,8 +200,8 @@ class TamWgAgent:
         pips = self.DynamicRL()
         pifdl = self.PathIntFDL(pips)
         lps = self.LandmarksPS(rat.landmarks)
-        lfdls = [layer(lps[k]) for k, layer in enumerate(self.LandmarksFDL)]
-        lfdl = self.LandmarksL(np.concatenate(lfdls))
+        lfdls = np.array([layer(lps[k]) for k, layer in enumerate(self.LandmarksFDL)])
+        lfdl = self.LandmarksL(lfdls.ravel())          # (the layers' outputs, concatenated)
         ipcl = self.InputPCL(wfdl, pifdl, lfdl)
         pcl = self.PlaceCellL(ipcl)
         delta_wg = self.WorldGraphL.reinforce(r_hunger, pcl, more)
@@ -237,7 +237,7 @@ class TamWgAgent:
         self.trial_step += 1
         diagnostics: dict[str, object] = {
             "aPS": aps, "wPS": wps, "lPS": lps, "piPS": pips, "aFDL": afdl, "wFDL": wfdl,
-            "piFDL": pifdl, "lFDL": np.stack(lfdls), "lL": lfdl, "iPCL": ipcl, "pcl": pcl,
+            "piFDL": pifdl, "lFDL": lfdls, "lL": lfdl, "iPCL": ipcl, "pcl": pcl,
             "AF": fields.af, "ST": fields.st, "RE_TAM": fields.re_tam, "RE_WG": fields.re_wg,
             "I": fields.total, "wg_expectations": ex, "wg_node": node,
             "aff_state": aff_state, "aff_changed": changed, "drive": drive.hunger,

@@ -60,7 +60,7 @@ class FeatureDetectorLayer:
 
     def __call__(self, x: np.ndarray, learn: bool = True) -> np.ndarray:
         if self.kernel is not None:
-            x32 = np.ascontiguousarray(np.ravel(x), dtype=np.float32)
+            x32 = np.ascontiguousarray(x, dtype=np.float32).reshape(-1)   # (C order, as ravel)
             if x32.size != self.n_in:
                 raise ValueError(f"{self.name}: {x32.size} inputs, the layer has {self.n_in}")
             y = np.zeros(self.n_out)
@@ -109,20 +109,27 @@ class FeatureDetectorLayer:
         self.colsum = np.array(colsum, dtype=float)
 
 
-def similarity(a: np.ndarray, b: np.ndarray) -> float:
-    """Min-overlap similarity sum(min(a, b)) / sum(b), in [0, 1] [reference 2a]."""
-    total = float(np.sum(b))
+def similarity(a: np.ndarray, b: np.ndarray, total: float | None = None) -> float:
+    """Min-overlap similarity sum(min(a, b)) / sum(b), in [0, 1] [reference 2a]; ``total``:
+    float(np.sum(b)) when the caller keeps it (a stored pattern's sum does not change)."""
+    if total is None:
+        total = float(np.sum(b))
     if total <= 0:
         return 0.0
     return float(np.minimum(a, b).sum() / total)
 
 
-def similarities(x: np.ndarray, stored: np.ndarray) -> np.ndarray:
-    """Min-overlap similarity of ``x`` to each row of ``stored`` (n, d)."""
+def similarities(x: np.ndarray, stored: np.ndarray,
+                 totals: np.ndarray | None = None) -> np.ndarray:
+    """Min-overlap similarity of ``x`` to each row of ``stored`` (n, d); ``totals``:
+    stored.sum(axis=1) when the caller keeps it."""
     if stored.shape[0] == 0:
         return np.zeros(0)
-    totals = stored.sum(axis=1)
+    if totals is None:
+        totals = stored.sum(axis=1)
     overlap = np.minimum(stored, x[None, :]).sum(axis=1)
+    if totals.min() > 0:        # no empty row (nor NaN): the rule below, in one numpy call
+        return overlap / totals
     return np.where(totals > 0, overlap / np.where(totals > 0, totals, 1.0), 0.0)
 
 

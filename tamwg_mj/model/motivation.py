@@ -9,13 +9,14 @@ gives the next heading (one of eight), the turn to it and the displacement.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
 from tamwg_mj.model.params import N_CELLS, N_DIRECTIONS, ActionParams, TAMParams, WGParams
 from perception.compass import absolute_direction
 from tamwg_mj.model.displacement import settle
-from tamwg_mj.model.schemas import TURN_CENTRES, bump, turn_bumps, turn_to_cell
+from tamwg_mj.model.schemas import TURN_CENTRES, bump, turn_bumps, turn_to_cell, unit_field
 
 
 @dataclass(frozen=True)
@@ -61,7 +62,7 @@ class MotivationalS:
                  hunger_level: float, water_bearing: float | None = None,
                  thirst_level: float = 0.0) -> MotivationFields:
         options = action_affordances(turns)
-        af = np.clip(turn_bumps(options, [1.0] * len(options), self.aff_sigma), 0.0, 1.0)
+        af = unit_field(options, self.aff_sigma)
         # ST: each perceived resource, as strong as the drive it satisfies.
         st = self._stimulus(food_bearing, hunger_level)
         if water_bearing is not None:
@@ -79,10 +80,7 @@ class MotivationalS:
         if "wg" in cuts:
             re_wg, noise_wg = np.zeros(N_CELLS), np.zeros(N_CELLS)
         total = af + st + (re_tam + noise_tam) + (re_wg + noise_wg)
-        allowed = np.zeros(N_CELLS, dtype=bool)
-        for t in options:
-            for c in option_cells(t):
-                allowed[max(c - 2, 0): c + 3] = True
+        allowed = allowed_cells(tuple(options)).copy()
         return MotivationFields(af, st, re_tam, re_wg, noise_tam, noise_wg, total, allowed)
 
     def _stimulus(self, bearing: float | None, level: float) -> np.ndarray:
@@ -127,6 +125,18 @@ class ActionSelectionS:
             # walls run on into unseen sectors, which may close a mouth it sees open.
             step = settle(step, ahead[turn], turn)
         return Action(winner, turn, direction, step if step >= self.p.min_step else 0.0)
+
+
+@lru_cache(maxsize=256)
+def allowed_cells(options: tuple[int, ...]) -> np.ndarray:
+    """The cells the winner may take among ``options``: two either side of each bump's centre
+    (cached, read-only: the same few option sets recur)."""
+    allowed = np.zeros(N_CELLS, dtype=bool)
+    for t in options:
+        for c in option_cells(t):
+            allowed[max(c - 2, 0): c + 3] = True
+    allowed.setflags(write=False)
+    return allowed
 
 
 def option_cells(turn: int) -> list[int]:

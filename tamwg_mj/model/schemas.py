@@ -33,7 +33,7 @@ def cell_to_turn(cell: float) -> float:
 TAIL_CUT = 0.01
 
 
-def gaussian(cells: np.ndarray, centre: float, sigma: float) -> np.ndarray:
+def gaussian(cells: np.ndarray, centre: float | np.ndarray, sigma: float) -> np.ndarray:
     g = np.exp(-((cells - centre) ** 2) / (2.0 * sigma * sigma))
     g[g < TAIL_CUT] = 0.0
     return g
@@ -56,6 +56,21 @@ def _unit_bump(turn: float, sigma: float) -> np.ndarray:
     return out
 
 
+@lru_cache(maxsize=256)
+def _unit_field(turns: tuple[float, ...], sigma: float) -> np.ndarray:
+    """``turn_bumps`` of unit heights clipped to [0, 1], cached (read-only): the affordance
+    fields of AffordancesPS and MotivationalS come from a few turn sets."""
+    out = np.clip(turn_bumps(list(turns), [1.0] * len(turns), sigma), 0.0, 1.0)
+    out.setflags(write=False)
+    return out
+
+
+def unit_field(turns: list[float] | tuple[float, ...], sigma: float) -> np.ndarray:
+    """clip(turn_bumps(turns, [1.0] * len(turns), sigma), 0, 1), a fresh array (from a cache
+    of the very same computation)."""
+    return _unit_field(tuple(float(t) for t in turns), float(sigma)).copy()
+
+
 def turn_bumps(turns: list[float], heights: list[float], sigma: float) -> np.ndarray:
     """Sum of Gaussians at each turn's cell; a 180 turn is coded at both ends (+180 and -180)."""
     out = np.zeros(N_CELLS)
@@ -71,15 +86,16 @@ class AffordancesPS:
         self.sigma = params.affordance_sigma
 
     def __call__(self, turns: tuple[float, ...]) -> np.ndarray:
-        snapped = sorted({snap_turn(t) for t in turns})
-        return np.clip(turn_bumps(snapped, [1.0] * len(snapped), self.sigma), 0.0, 1.0)
+        return unit_field(sorted({snap_turn(t) for t in turns}), self.sigma)
 
 
 class WallsPS:
     """Walls perceptual schema: the complement of the affordances schema [paper 3.6]."""
 
     def __call__(self, aps: np.ndarray) -> np.ndarray:
-        return 1.0 - np.clip(aps, 0.0, 1.0)
+        # maximum then minimum: np.clip's values (a sign of zero aside, which 1 - x drops), at
+        # half its call cost.
+        return 1.0 - np.minimum(np.maximum(aps, 0.0), 1.0)
 
 
 class LandmarksPS:
@@ -95,18 +111,26 @@ class LandmarksPS:
         self.names = names
         self._cells = np.arange(2 * N_CELLS, dtype=float)
 
-    def one(self, bearing_deg: float, distance_m: float) -> np.ndarray:
+    def centres(self, bearing_deg: float, distance_m: float) -> tuple[float, float]:
+        """The (bearing, distance) cells of a sighting's two Gaussians."""
         a = (180.0 - bearing_deg) / 360.0
         d = min(max(distance_m / self.max_distance, 0.0), 1.0)
-        ca, cd = 2.0 + 76.0 * a, N_CELLS + 2.0 + 76.0 * d
+        return 2.0 + 76.0 * a, N_CELLS + 2.0 + 76.0 * d
+
+    def one(self, bearing_deg: float, distance_m: float) -> np.ndarray:
+        ca, cd = self.centres(bearing_deg, distance_m)
         return gaussian(self._cells, ca, self.sigma) + gaussian(self._cells, cd, self.sigma)
 
     def __call__(self, sightings: dict[str, tuple[float, float]]) -> np.ndarray:
-        """``sightings``: name -> (bearing, distance); returns (n_landmarks, 160)."""
+        """``sightings``: name -> (bearing, distance); returns (n_landmarks, 160): each seen
+        landmark's row is ``one``'s, all rows' Gaussians computed in one broadcast (the same
+        elementwise operations, a few numpy calls instead of a dozen per landmark)."""
         out = np.zeros((len(self.names), 2 * N_CELLS))
-        for k, name in enumerate(self.names):
-            if name in sightings:
-                out[k] = self.one(*sightings[name])
+        seen = [k for k, name in enumerate(self.names) if name in sightings]
+        if seen:
+            ca, cd = zip(*(self.centres(*sightings[self.names[k]]) for k in seen))
+            g = gaussian(self._cells[None, :], np.array(ca + cd)[:, None], self.sigma)
+            out[seen] = g[:len(seen)] + g[len(seen):]
         return out
 
 

@@ -54,16 +54,34 @@ class Node:
     visits: int = 0
     # Odometric positions at which the node was active (a few cm apart at least).
     places: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    # Each stored pattern's sum, for similarity (a cache, not state): direction -> (the
+    # pattern it was taken of, its sum); checked by identity, so a pattern put in by any
+    # means (a merge, a load) is summed afresh.
+    _totals: dict[int, tuple[np.ndarray, float]] = field(default_factory=dict, repr=False,
+                                                         compare=False)
+
+    def distance(self, xy: np.ndarray) -> float:
+        """The distance from ``xy`` to the nearest place the node was active at (inf: none)."""
+        if not len(self.places):
+            return np.inf
+        d = self.places - xy
+        return float(np.hypot(d[:, 0], d[:, 1]).min())
 
     def near(self, xy: np.ndarray, radius: float) -> bool:
         """Was the node active within ``radius`` of ``xy``?"""
-        if not len(self.places):
-            return False
-        return bool(np.min(np.hypot(*(self.places - xy).T)) <= radius)
+        return bool(len(self.places)) and self.distance(xy) <= radius
 
     def remember(self, xy: np.ndarray) -> None:
-        if not len(self.places) or np.min(np.hypot(*(self.places - xy).T)) > PLACE_SPACING_M:
+        if not len(self.places) or self.distance(xy) > PLACE_SPACING_M:
             self.places = np.vstack([self.places, xy[None, :]])
+
+    def similarity(self, pcl: np.ndarray, direction: int) -> float:
+        """Min-overlap similarity of ``pcl`` to the pattern stored for ``direction``."""
+        pat = self.patterns[direction]
+        kept = self._totals.get(direction)
+        if kept is None or kept[0] is not pat:
+            kept = self._totals[direction] = (pat, float(np.sum(pat)))
+        return similarity(pcl, pat, kept[1])
 
     @property
     def position(self) -> tuple[float, float]:
@@ -159,9 +177,8 @@ class WorldGraphL:
         sims = []
         here = np.asarray(position, dtype=float)
         for node in self.nodes.values():
-            pat = node.patterns.get(direction)
-            if pat is not None and node.near(here, self.p.recognition_radius):
-                sims.append((similarity(pcl, pat), node.id))
+            if direction in node.patterns and node.near(here, self.p.recognition_radius):
+                sims.append((node.similarity(pcl, direction), node.id))
         self.last_similarities = sorted(sims, reverse=True)
         active = [(s, nid) for s, nid in sims if s >= self.p.similarity]
         strong = [nid for s, nid in sims if s >= self.p.merge_similarity]
@@ -208,7 +225,7 @@ class WorldGraphL:
         best, best_d = None, self.p.plan_place_radius
         for node in self.nodes.values():
             if len(node.places):
-                d = float(np.min(np.hypot(*(node.places - here).T)))
+                d = node.distance(here)
                 if d <= best_d:
                     best, best_d = node, d
         return best
@@ -267,16 +284,23 @@ class WorldGraphL:
             self.last_delta = 0.0
             return 0.0
         x = pcl / max(float(pcl.sum()), 1e-12)
-        delta = self._learn(reinforcement, x, self.critic, self.actor, None)
+        # Every node's traces in one array (a copy): the node updates below are a few numpy
+        # calls over all nodes, not a few per node (the same elementwise operations).
+        nodes = list(self.nodes.values())
+        traces = np.array([node.traces for node in nodes]).reshape(len(nodes), N_DIRECTIONS)
+        delta = self._learn(reinforcement, x, self.critic, self.actor, None, nodes, traces)
         for d, r in (more or {}).items():
-            self._learn(r, x, self.drive_critic[d], self.drive_actor[d], d)
-        for node in self.nodes.values():
-            node.traces *= self.p.trace_decay
+            self._learn(r, x, self.drive_critic[d], self.drive_actor[d], d, nodes, traces)
+        traces *= self.p.trace_decay
+        for node, row in zip(nodes, traces):
+            node.traces[:] = row
         self.last_delta = float(delta)
         return float(delta)
 
     def _learn(self, reinforcement: float, x: np.ndarray, critic: np.ndarray,
-               actor: np.ndarray, drive: str | None) -> float:
+               actor: np.ndarray, drive: str | None, nodes: list[Node],
+               traces: np.ndarray) -> float:
+        """One drive's TD step; ``traces``: the ``nodes``' traces, stacked (n, 8)."""
         p = self.p
         future = 0.0 if reinforcement < 0 else p.gamma * float(critic @ x)
         delta = reinforcement + future - float(critic @ self._prev_x)
@@ -286,10 +310,14 @@ class WorldGraphL:
         critic += p.critic_rate * delta * self._prev_x / norm
         if self._prev_dir is not None:
             actor[self._prev_dir] += p.actor_rate * delta * self._prev_x / norm
-        for node in self.nodes.values():
-            w = node.weights if drive is None else node.drive_weights[drive]
-            w += p.node_rate * delta * node.traces
-            np.clip(w, -p.weight_limit, p.weight_limit, out=w)
+        if nodes:
+            weights = np.array([self._weights(node, drive) for node in nodes])
+            weights += p.node_rate * delta * traces
+            # maximum then minimum is np.clip here (the limits are nonzero: no tie of zeros)
+            np.maximum(weights, -p.weight_limit, out=weights)
+            np.minimum(weights, p.weight_limit, out=weights)
+            for node, row in zip(nodes, weights):
+                self._weights(node, drive)[:] = row
         return float(delta)
 
     def mark(self, direction: int, pcl: np.ndarray) -> None:
