@@ -288,12 +288,27 @@ def frame_stats(image: np.ndarray, dark: int) -> tuple[int, int, int, int]:
 
 
 @numba.njit(cache=True, nogil=True)
-def label_counts(label: np.ndarray, n_labels: int) -> np.ndarray:
-    """How many pixels hold each label 0 .. n_labels - 1 (``cv2.calcHist``'s counts)."""
+def label_boxes(label: np.ndarray, n_labels: int) -> tuple[np.ndarray, np.ndarray]:
+    """How many pixels hold each label 0 .. n_labels - 1 (``cv2.calcHist``'s counts) and, for
+    each label 1 .. n_labels - 1, the bounding box (x, y, w, h) of its pixels, as
+    ``cv2.boundingRect`` gives it for the label's mask (zeros when absent)."""
+    h, w = label.shape
     counts = np.zeros(n_labels, np.int64)
-    flat = label.reshape(label.size)
-    for p in range(flat.size):
-        v = flat[p]
-        if v < n_labels:
-            counts[v] += 1
-    return counts
+    lo = np.full((n_labels, 2), np.iinfo(np.int64).max, np.int64)
+    hi = np.full((n_labels, 2), -1, np.int64)
+    for y in range(h):
+        for x in range(w):
+            v = label[y, x]
+            if v < n_labels:
+                counts[v] += 1
+                if v > 0:
+                    lo[v, 0] = min(lo[v, 0], x)
+                    lo[v, 1] = min(lo[v, 1], y)
+                    hi[v, 0] = max(hi[v, 0], x)
+                    hi[v, 1] = max(hi[v, 1], y)
+    boxes = np.zeros((n_labels, 4), np.int64)
+    for v in range(1, n_labels):
+        if counts[v] > 0:
+            boxes[v, 0], boxes[v, 1] = lo[v, 0], lo[v, 1]
+            boxes[v, 2], boxes[v, 3] = hi[v, 0] - lo[v, 0] + 1, hi[v, 1] - lo[v, 1] + 1
+    return counts, boxes

@@ -17,7 +17,7 @@ import numba
 import numpy as np
 
 from perception._image_kernels import (blob_measures, colour_labels, frame_stats,  # noqa: F401
-                                       label_counts)
+                                       label_boxes)
 
 _INF = np.inf
 

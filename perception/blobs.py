@@ -87,15 +87,18 @@ def blobs_of_frame(frame: ColourFrame, cam: CameraModel) -> list[Blob]:
     skips the colours the frame does not show (most, in most frames)."""
     n_labels = len(frame.colours) + 1
     kern = kernels()
-    if kern is not None and frame.label.flags.c_contiguous:
-        counts = kern.label_counts(frame.label, n_labels).tolist()
+    boxes = None
+    if kern is not None and frame.label.flags.c_contiguous and frame.label.ndim == 2:
+        # the counts and each colour's box in one pass: no full-frame mask per colour
+        counts_arr, boxes_arr = kern.label_boxes(frame.label, n_labels)
+        counts, boxes = counts_arr.tolist(), boxes_arr.tolist()
     else:
         counts = cv2.calcHist([frame.label], [0], None, [n_labels], [0, n_labels]).ravel().tolist()
     out: list[Blob] = []
     for colour in frame.colours:
         k = frame.colours.index(colour) + 1
         if counts[k] > 0:
-            out.extend(_blobs(frame, cam, colour, k))
+            out.extend(_blobs(frame, cam, colour, k, None if boxes is None else boxes[k]))
     return out
 
 
@@ -104,9 +107,11 @@ def blobs_of_colour(frame: ColourFrame, cam: CameraModel, colour: str) -> list[B
     return _blobs(frame, cam, colour, frame.colours.index(colour) + 1)
 
 
-def _blobs(frame: ColourFrame, cam: CameraModel, colour: str, k: int) -> list[Blob]:
+def _blobs(frame: ColourFrame, cam: CameraModel, colour: str, k: int,
+           box: list[int] | None = None) -> list[Blob]:
     """``blobs_of_colour`` of the colour whose label is ``k``: ``_blobs_numpy``'s blobs, each
-    component's numbers from one compiled loop (``perception._image_kernels``)."""
+    component's numbers from one compiled loop (``perception._image_kernels``). ``box``: the
+    label's bounding box (x, y, w, h), when known (``label_boxes``)."""
     kern = kernels()
     # The kernel reads a column's geometry for each of the frame's columns, unchecked: only a
     # frame as wide as its camera goes to it (perceive checks that; a direct call may not).
@@ -114,17 +119,21 @@ def _blobs(frame: ColourFrame, cam: CameraModel, colour: str, k: int) -> list[Bl
             or frame.hsv.shape != (*frame.label.shape, 3) \
             or frame.hue_label.shape != frame.label.shape:
         return _blobs_numpy(frame, cam, colour, k)
-    mask = cv2.compare(frame.label, k, cv2.CMP_EQ)
-    ox, oy, bw, bh = cv2.boundingRect(mask)
+    if box is None:
+        mask = cv2.compare(frame.label, k, cv2.CMP_EQ)
+        ox, oy, bw, bh = cv2.boundingRect(mask)
+        mask = mask[oy:oy + bh, ox:ox + bw]
+    else:
+        ox, oy, bw, bh = box
+        mask = cv2.compare(frame.label[oy:oy + bh, ox:ox + bw], k, cv2.CMP_EQ)
     if bw == 0:
         return []
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(
-        mask[oy:oy + bh, ox:ox + bw], connectivity=8)
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
     bearings, factors = column_geometry(cam)
     kept, edges, start, tans = kern.blob_measures(
         labels, ox, oy, stats, frame.hsv, frame.hue_label, k, hue_distance_table(colour),
         BLOB_HUE_TOL_DEG, MIN_AREA_PX, SOFT_SAT_MIN, FULL_ROW_TOL_PX, cam.cy, cam.fy, factors)
-    w_img = mask.shape[1]
+    w_img = frame.label.shape[1]
     out = []
     for c in np.flatnonzero(kept).tolist():
         x, y, w, h, area = stats[c].tolist()

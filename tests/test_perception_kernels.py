@@ -346,7 +346,11 @@ def test_colour_labels_and_counts_are_opencvs() -> None:
         fast, ref = _both(classify, img, COLOURS_USED)
         assert same(fast, ref), i
         hist = cv2.calcHist([fast.label], [0], None, [6], [0, 6]).ravel()
-        assert IK.label_counts(fast.label, 6).tolist() == hist.tolist()
+        counts, boxes = IK.label_boxes(fast.label, 6)
+        assert counts.tolist() == hist.tolist()
+        for k in range(1, 6):
+            box = cv2.boundingRect(cv2.compare(fast.label, k, cv2.CMP_EQ))
+            assert tuple(boxes[k].tolist()) == tuple(box), (i, k)
 
 
 def test_blobs_are_the_reference() -> None:
@@ -358,6 +362,9 @@ def test_blobs_are_the_reference() -> None:
         for k, colour in enumerate(frame.colours, 1):
             got = _blobs(frame, cam, colour, k)
             assert same(got, _blobs_numpy(frame, cam, colour, k)), (i, colour)
+            box = IK.label_boxes(frame.label, len(frame.colours) + 1)[1][k].tolist()
+            if box[2]:          # the label's box given: the same blobs without the full mask
+                assert same(_blobs(frame, cam, colour, k, box), got), (i, colour)
             n_blobs += len(got)
         assert same(*_both(blobs_of_frame, frame, cam)), i
     assert n_blobs > 500

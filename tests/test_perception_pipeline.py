@@ -151,7 +151,7 @@ def test_frames_that_are_views_give_the_same_percept_and_no_new_compiled_version
 
     kern = kernels()
     before = {name: len(getattr(kern, name).signatures)
-              for name in ("frame_stats", "colour_labels", "blob_measures", "label_counts")}
+              for name in ("frame_stats", "colour_labels", "blob_measures", "label_boxes")}
     seq = [frames[c.name] for c in CAMS]
     wide = [np.concatenate([f, f], axis=1) for f in seq]
     views = [[np.ascontiguousarray(f[..., ::-1])[..., ::-1] for f in seq],

@@ -135,6 +135,9 @@ def main(args: argparse.Namespace) -> int:
                 warm_up()
         fdl_kernel(cfg.fdl_backend)
         kernels()
+        # What a sweep's forked seed inherits from its warm server: the drive loops' compiled
+        # code, the config writer's comments (sweep/warm.py).
+        import tamwg_mj.sweep.warm  # noqa: F401
         startup = time.perf_counter() - t_start
         rec_s = [0.0]
         recorder = None

@@ -1,6 +1,8 @@
 """Imported once by the sweep's fork server (sweep/forked.py): everything a seed's run
-imports, and the numba kernels' compiled caches (the model's, the robot's drive loops and
-perception's), so that each forked seed starts warm.
+imports, the numba kernels' compiled caches (the model's, the robot's drive loops and
+perception's) and the config writer's comments (read from the source), so that each forked
+seed starts warm. ``tamwg bench`` imports it too, so that its timed run starts as a sweep's
+seed does: what a process pays once is start-up, not the run's.
 
 Nothing here may stop the server: a module that fails to load here (no EGL for MuJoCo, no
 numba) is loaded, and fails, in the seed that needs it, in that seed's own log, as it would in
@@ -40,6 +42,14 @@ def _warm() -> None:
     try:
         from tamwg_mj.runner.summary import package_versions
         package_versions()
+    except Exception:
+        pass
+    try:
+        # A run writes its config.toml first; the comments come from parsing the config
+        # modules' source, 15 ms a process (cached).
+        from tamwg_mj.config.dump import to_toml
+        from tamwg_mj.config.run import load_run_config
+        to_toml(load_run_config(None))
     except Exception:
         pass
 
