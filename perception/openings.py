@@ -192,6 +192,9 @@ def refine_axis_offset(ranges: np.ndarray, angles_deg: np.ndarray, guess_deg: fl
         return None
     order = _fan_order(a.tobytes())[1]              # by (a + 180.0) % 360.0 - 180.0
     a, r = a[order], r[order]
+    kern = kernels()
+    if kern is not None:
+        return _refine_compiled(kern, a, r, guess_deg, span_deg)
     # No spike filter: a spike breaks the three points' line, so it is never used.
     ok = np.isfinite(r) & (r > MIN_RANGE_M) & (r < MAX_RANGE_M)
     rad = np.radians(a[ok])
@@ -222,6 +225,34 @@ def refine_axis_offset(ranges: np.ndarray, angles_deg: np.ndarray, guess_deg: fl
     median = float(dev[keep][order][int(np.searchsorted(cum, cum[-1] / 2))])
     # Trust it only when several walls' pieces agree (noisy ranges break that: no reading).
     if np.count_nonzero(np.abs(dev[keep] - median) <= COMPASS_AGREE_DEG) < COMPASS_MIN_AGREE:
+        return None
+    return float((guess_deg + median + 22.5) % 45.0 - 22.5)
+
+
+_STRAIGHT_RAD = float(np.radians(0.5))
+
+
+def _refine_compiled(kern, a: np.ndarray, r: np.ndarray, guess_deg: float,
+                     span_deg: float) -> float | None:
+    """``refine_axis_offset`` on the sorted fan, its mask and fold work in compiled loops
+    (``perception._compass_kernels``); numpy's own calls, on arrays laid out as above, for
+    the rest."""
+    rad, rr = kern.fan_usable(a, r, MIN_RANGE_M, MAX_RANGE_M)
+    if rr.size < 3:
+        return None
+    pts, d1, d2 = kern.fan_steps(rr, np.cos(rad), np.sin(rad))
+    a1, a2 = np.arctan2(d1[:, 1], d1[:, 0]), np.arctan2(d2[:, 1], d2[:, 0])
+    turn = np.exp(1j * (a2 - a1))
+    dev, w = kern.wall_votes(np.arctan2(turn.imag, turn.real), a1, np.hypot(*d1.T),
+                                   np.hypot(*d2.T), np.hypot(pts[:, 0], pts[:, 1]),
+                                   _STRAIGHT_RAD, WALL_PAIR_MAX_M, ORIENTATION_REACH_M,
+                                   float(guess_deg), float(span_deg))
+    if not dev.size:
+        return None
+    order = dev.argsort()
+    cum = w[order].cumsum()
+    median = float(dev[order][int(np.searchsorted(cum, cum[-1] / 2))])
+    if np.count_nonzero(np.abs(dev - median) <= COMPASS_AGREE_DEG) < COMPASS_MIN_AGREE:
         return None
     return float((guess_deg + median + 22.5) % 45.0 - 22.5)
 

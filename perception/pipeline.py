@@ -13,7 +13,7 @@ from perception.colour import FOOD_COLOUR, WATER_COLOUR
 from perception.detect import detect_objects
 from perception.frames import frame_problem
 from perception.landmarks import CylinderSpec
-from perception.openings import OPENING_DEPTH, ROBOT_RADIUS, detect_openings
+from perception.openings import OPENING_DEPTH, ROBOT_RADIUS, detect_openings, refine_axis_offset
 from perception.percept import Percept
 from perception.walls import AXES
 
@@ -136,5 +136,6 @@ def warm_up() -> None:
     cv2.setNumThreads(1)
     try:
         perceive([img] * len(cams), cams, ranges, angles, scene, axis_offset_deg=1.0)
+        refine_axis_offset(ranges, angles, 0.0)     # the robot's wall compass
     finally:
         cv2.setNumThreads(threads)

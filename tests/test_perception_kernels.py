@@ -27,7 +27,7 @@ from perception.camera import default_cameras, pinhole_camera
 from perception.colour import COLOURS, classify
 from perception.frames import frame_problem
 from perception.openings import (_sectors_valid, _spike_filter_numpy, band_clearances,
-                                 detect_openings)
+                                 detect_openings, refine_axis_offset)
 from perception.pipeline import perceive
 from perception.walls import AXES, densify_views
 from tamwg_mj.config.maze import MazeConfig
@@ -210,6 +210,28 @@ def test_the_pruned_band_table_is_the_full_loop() -> None:
         for exact in (True, False):
             args = (pts, origins, ux, uy, widths, exact)
             assert same(K.band_table(*args), K.band_table_full(*args)), (i, exact)
+
+
+def test_the_exact_wall_compass_is_the_reference() -> None:
+    """refine_axis_offset: clean rooms turned by any offset (the exact triples vote), noisy
+    and random fans, faults, guesses near and far, spans wide and narrow, tiny fans."""
+    rng = np.random.default_rng(12)
+    hits = 0
+    for i in range(1500):
+        n = int(rng.choice([2, 3, 5, 16, 64, 64, 360]))
+        a, r = _fan(rng, n)
+        if i % 4 == 0:                       # a clean room, the robot turned by `turn`
+            turn = float(rng.uniform(-40, 40))
+            w, h = rng.uniform(0.3, 2.0, 2)
+            t = np.radians(a + turn)
+            with np.errstate(divide="ignore"):
+                r = np.minimum(np.abs(w / np.cos(t)), np.abs(h / np.sin(t)))
+        guess = float(rng.choice([0.0, rng.uniform(-22.5, 22.5), 21.0, -22.5]))
+        span = float(rng.choice([6.0, 2.9, 30.0]))
+        fast, ref = _both(refine_axis_offset, r, a, guess, span)
+        assert same(fast, ref), i
+        hits += fast is not None
+    assert hits > 100                        # the walls gave a heading often enough to test
 
 
 def test_seen_masks_are_the_reference() -> None:
