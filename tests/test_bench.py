@@ -161,6 +161,51 @@ def test_start_up_loads_perceptions_kernels_before_the_run(tmp_path, write_toml,
     assert loaded == [True]
 
 
+def test_the_bare_model_steps_are_whole_steps(monkeypatch):
+    # A look again skips every module: timed among the steps, it made the figure too small.
+    from tamwg_mj.commands.bench import bare_model_step_ms
+    from tamwg_mj.config.run import load_run_config
+    from tamwg_mj.model.agent import TamWgAgent
+
+    kinds = []
+    real = TamWgAgent.step
+
+    def step(self, *args, **kw):
+        decision = real(self, *args, **kw)
+        kinds.append(decision.look_again)
+        return decision
+
+    monkeypatch.setattr(TamWgAgent, "step", step)
+    out = bare_model_step_ms(load_run_config(None), 70)
+    assert len(kinds) == 50 + 70 and not any(kinds)
+    assert 0 < out["min"] <= out["median"]
+
+
+def test_start_up_loads_the_drive_loops_before_the_run(tmp_path, write_toml, capsys,
+                                                       monkeypatch):
+    # As a sweep's forked seed has them (sweep/warm.py): else their load is the first trial's.
+    import sys
+
+    import tamwg_mj.api
+    from tamwg_mj.sim import drive_loops
+
+    monkeypatch.delitem(sys.modules, "tamwg_mj.sweep.warm", raising=False)
+    seen = []
+    real = tamwg_mj.api.run_protocol
+
+    def run_protocol(*args, **kw):
+        seen.append("tamwg_mj.sweep.warm" in sys.modules       # (taken out above)
+                    and len(drive_loops.turn_loop.signatures) > 0
+                    and len(drive_loops.move_loop.signatures) > 0)
+        return real(*args, **kw)
+
+    monkeypatch.setattr(tamwg_mj.api, "run_protocol", run_protocol)
+    cfg = write_toml(SHORT, "short.toml")
+    assert main(["bench", "--world", "kinematic", "--config", str(cfg), "--quiet",
+                 "--model-steps", "7"]) == 0
+    assert seen == [True]
+
+
 @pytest.mark.render
 def test_start_up_makes_the_cameras_gl_context_before_the_run(tmp_path, write_toml, capsys,
                                                               monkeypatch):

@@ -92,15 +92,22 @@ def bare_model_step_ms(cfg: RunConfig, steps: int, repeats: int = 7,
     poses = [(x + 0.5 * k * ux, y + 0.5 * k * uy, h) for k in range(4)]
     poses = [p for p in poses if cfg.maze.layout_maze.inside(p[0], p[1])] or poses[:1]
     percepts = [ideal_percept(cfg.maze, p, None) for p in poses]
-    agent.reset_trial((x, y))
-    for i in range(50):
+
+    def step(i: int) -> None:
+        # The walk starts again from the start as a new trial: a jump back to it within one
+        # trial made the model look again (a cheaper step) on every fourth step.
+        if i % len(poses) == 0:
+            agent.reset_trial((x, y))
         agent.step(percepts[i % len(poses)], poses[i % len(poses)])
+
+    for i in range(50):
+        step(i)
     batch = max(steps // repeats, 1)
     times = []
     for _ in range(repeats):
         t0 = time.perf_counter()
         for i in range(batch):
-            agent.step(percepts[i % len(poses)], poses[i % len(poses)])
+            step(i)
         times.append((time.perf_counter() - t0) / batch * 1e3)
         if on_batch is not None:
             on_batch(len(times))
