@@ -143,22 +143,29 @@ def test_the_slices_time_is_kept_out_of_the_runs_time_and_its_checkpoint_clock(
 def test_start_up_loads_perceptions_kernels_before_the_run(tmp_path, write_toml, capsys,
                                                           monkeypatch):
     # Else their load (0.2 s) is timed as the run's first percept.
-    import tamwg_mj.api
     from perception import compiled
 
     monkeypatch.setattr(compiled, "_KERNELS", None)
-    loaded = []
+    assert _at_run_start(monkeypatch, write_toml, lambda: compiled._KERNELS is not None) \
+        == [True]
+
+
+def _at_run_start(monkeypatch, write_toml, probe) -> list:
+    """``probe()`` as a short kinematic bench starts its timed run."""
+    import tamwg_mj.api
+
+    seen = []
     real = tamwg_mj.api.run_protocol
 
     def run_protocol(*args, **kw):
-        loaded.append(compiled._KERNELS is not None)
+        seen.append(probe())
         return real(*args, **kw)
 
     monkeypatch.setattr(tamwg_mj.api, "run_protocol", run_protocol)
     cfg = write_toml(SHORT, "short.toml")
     assert main(["bench", "--world", "kinematic", "--config", str(cfg), "--quiet",
                  "--model-steps", "7"]) == 0
-    assert loaded == [True]
+    return seen
 
 
 def test_the_bare_model_steps_are_whole_steps(monkeypatch):
@@ -186,24 +193,16 @@ def test_start_up_loads_the_drive_loops_before_the_run(tmp_path, write_toml, cap
     # As a sweep's forked seed has them (sweep/warm.py): else their load is the first trial's.
     import sys
 
-    import tamwg_mj.api
     from tamwg_mj.sim import drive_loops
 
     monkeypatch.delitem(sys.modules, "tamwg_mj.sweep.warm", raising=False)
-    seen = []
-    real = tamwg_mj.api.run_protocol
 
-    def run_protocol(*args, **kw):
-        seen.append("tamwg_mj.sweep.warm" in sys.modules       # (taken out above)
-                    and len(drive_loops.turn_loop.signatures) > 0
-                    and len(drive_loops.move_loop.signatures) > 0)
-        return real(*args, **kw)
+    def loaded() -> bool:
+        return "tamwg_mj.sweep.warm" in sys.modules and \
+            len(drive_loops.turn_loop.signatures) > 0 and \
+            len(drive_loops.move_loop.signatures) > 0
 
-    monkeypatch.setattr(tamwg_mj.api, "run_protocol", run_protocol)
-    cfg = write_toml(SHORT, "short.toml")
-    assert main(["bench", "--world", "kinematic", "--config", str(cfg), "--quiet",
-                 "--model-steps", "7"]) == 0
-    assert seen == [True]
+    assert _at_run_start(monkeypatch, write_toml, loaded) == [True]
 
 
 @pytest.mark.render
