@@ -21,7 +21,7 @@ import struct
 import tempfile
 import zlib
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, BinaryIO, Callable
 
 if TYPE_CHECKING:
     import numpy as np
@@ -56,12 +56,19 @@ def atomic_write_bytes(path: Path, data: bytes, *, durable: bool = False) -> Non
     process needs; ``durable`` also syncs the data and the folder to disk, against power loss.
     A symlink at ``path`` is replaced, never written through.
     """
+    atomic_write_with(path, lambda fh: fh.write(data), durable=durable)
+
+
+def atomic_write_with(path: Path, write: Callable[[BinaryIO], object], *,
+                      durable: bool = False) -> None:
+    """``atomic_write_bytes`` of what ``write`` writes to the open temporary file (a large
+    file streamed there, not built in memory first and copied)."""
     path = Path(path)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "wb") as fh:
             os.fchmod(fh.fileno(), 0o644)
-            fh.write(data)
+            write(fh)
             if durable:
                 fh.flush()
                 os.fsync(fh.fileno())

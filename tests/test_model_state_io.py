@@ -159,3 +159,20 @@ def test_other_parameters_or_landmarks_are_refused(tmp_path: Path, params: Model
     folder = _saved(tmp_path)
     with pytest.raises(UserError, match="other model parameters or another maze"):
         TamWgAgent(params, names, BOUNDS, 0).load(folder)
+
+
+def test_a_save_that_fails_midway_leaves_the_old_state_and_no_temporary_file(
+        tmp_path: Path, monkeypatch) -> None:
+    # The model is streamed into a temporary file (files.atomic_write_with), renamed at the end.
+    agent = _trained()
+    agent.save(tmp_path)
+    before = (tmp_path / "model.npz").read_bytes()
+
+    def broken(*args, **kwargs):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(np, "savez", broken)
+    with pytest.raises(OSError):
+        agent.save(tmp_path)
+    assert (tmp_path / "model.npz").read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["model.json", "model.npz"]

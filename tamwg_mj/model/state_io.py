@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from tamwg_mj.errors import UserError
-from tamwg_mj.files import atomic_write_bytes, parse_json, read_regular
+from tamwg_mj.files import atomic_write_bytes, atomic_write_with, parse_json, read_regular
 from tamwg_mj.model.params import N_DIRECTIONS
 from tamwg_mj.model.world_graph import Arc, Node
 
@@ -105,9 +105,8 @@ def save_agent(agent: Any, folder: str | Path) -> None:
     """Write ``model.npz`` and ``model.json`` into ``folder``."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    buf = io.BytesIO()
-    np.savez(buf, **agent_arrays(agent))
-    atomic_write_bytes(folder / "model.npz", buf.getvalue())
+    arrays = agent_arrays(agent)
+    atomic_write_with(folder / "model.npz", lambda fh: np.savez(fh, **arrays))
     atomic_write_bytes(folder / "model.json",
                        (json.dumps(agent_meta(agent), indent=1, sort_keys=True) + "\n").encode())
 
