@@ -15,6 +15,7 @@ import numba
 import numpy as np
 
 from perception._band_kernels import band_table, band_table_full  # noqa: F401
+from perception._components import components  # noqa: F401
 from perception._compass_kernels import fan_steps, fan_usable, wall_votes  # noqa: F401
 from perception._image_kernels import (blob_measures, colour_labels, frame_stats,  # noqa: F401
                                        label_boxes)

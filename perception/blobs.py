@@ -120,15 +120,12 @@ def _blobs(frame: ColourFrame, cam: CameraModel, colour: str, k: int,
             or frame.hue_label.shape != frame.label.shape:
         return _blobs_numpy(frame, cam, colour, k)
     if box is None:
-        mask = cv2.compare(frame.label, k, cv2.CMP_EQ)
-        ox, oy, bw, bh = cv2.boundingRect(mask)
-        mask = mask[oy:oy + bh, ox:ox + bw]
-    else:
-        ox, oy, bw, bh = box
-        mask = cv2.compare(frame.label[oy:oy + bh, ox:ox + bw], k, cv2.CMP_EQ)
+        box = cv2.boundingRect(cv2.compare(frame.label, k, cv2.CMP_EQ))
+    ox, oy, bw, bh = box
     if bw == 0:
         return []
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    # connectedComponentsWithStats of the colour's mask in its box, compiled (_components.py)
+    n, labels, stats = kern.components(frame.label, k, ox, oy, bw, bh)
     bearings, factors = column_geometry(cam)
     kept, edges, start, tans = kern.blob_measures(
         labels, ox, oy, stats, frame.hsv, frame.hue_label, k, hue_distance_table(colour),

@@ -375,6 +375,40 @@ def test_colour_labels_and_counts_are_opencvs() -> None:
             assert tuple(boxes[k].tolist()) == tuple(box), (i, k)
 
 
+def test_components_are_opencvs() -> None:
+    """_components.components against cv2.connectedComponentsWithStats (8-connectivity) of
+    the colour's mask in a box: the same count, label image and stats, whatever the box's
+    size (odd or even: OpenCV numbers by 2 x 2 blocks), with other labels around, on one and
+    two OpenCV threads."""
+    rng = np.random.default_rng(13)
+    threads = cv2.getNumThreads()
+    try:
+        for i in range(4000):
+            cv2.setNumThreads(1 + i % 2)
+            h, w = (int(rng.integers(1, 14)), int(rng.integers(1, 14))) if i % 4 else \
+                (int(rng.integers(1, 121)), int(rng.integers(1, 161)))
+            label = rng.integers(0, 4, (h + 4, w + 6)).astype(np.uint8)
+            if i % 3 == 0:           # patches: posts and food as the frames show them
+                label[:] = 0
+                for _ in range(int(rng.integers(1, 6))):
+                    y0, x0 = int(rng.integers(0, h + 4)), int(rng.integers(0, w + 6))
+                    label[y0:y0 + int(rng.integers(1, 30)), x0:x0 + int(rng.integers(1, 20))] = 2
+            elif i % 3 == 1:
+                label = np.where(rng.random(label.shape) < rng.uniform(0.05, 0.95), 2,
+                                 label).astype(np.uint8)
+            if i % 50 == 0:
+                label[:] = 2          # no background at all
+            ox, oy = int(rng.integers(0, 7)), int(rng.integers(0, 5))
+            bw, bh = min(w, label.shape[1] - ox), min(h, label.shape[0] - oy)
+            # (not cv2.compare with a number: a 4 x 1 box takes it for a 4-vector)
+            mask = (label[oy:oy + bh, ox:ox + bw] == 2).astype(np.uint8) * np.uint8(255)
+            n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+            got = K.components(label, 2, ox, oy, bw, bh)
+            assert got[0] == n and same(got[1], labels) and same(got[2], stats), i
+    finally:
+        cv2.setNumThreads(threads)
+
+
 def test_blobs_are_the_reference() -> None:
     rng = np.random.default_rng(11)
     cam = default_cameras()[1]
