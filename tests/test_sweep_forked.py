@@ -66,13 +66,16 @@ def test_the_warm_server_has_one_thread() -> None:
     # OpenCV's pool, started by a warm-up's OpenCV call, once hung every physics seed: its
     # cv2.setNumThreads(1) waited for a worker thread that the fork had not copied.
     # And the server has loaded perception's kernels, so its forks need not.
-    code = ("import tamwg_mj.sweep.warm\n"
+    # Its loaded objects are frozen out of the collector's scans (a seed's full collection
+    # took 50 ms with them).
+    code = ("import gc, tamwg_mj.sweep.warm\n"
             "from perception import compiled\n"
             "print(next(l.split()[1] for l in open('/proc/self/status') "
-            "if l.startswith('Threads:')), compiled._KERNELS is not None)")
+            "if l.startswith('Threads:')), compiled._KERNELS is not None, "
+            "gc.get_freeze_count() > 100_000)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=300, check=True).stdout
-    assert out.split() == ["1", "True"]
+    assert out.split() == ["1", "True", "True"]
 
 
 @pytest.mark.render

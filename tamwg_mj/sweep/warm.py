@@ -11,6 +11,7 @@ a fresh interpreter; a Ctrl-C while the server starts is the sweep's to report.
 
 from __future__ import annotations
 
+import gc
 import importlib
 
 MODULES = ("numpy", "cv2", "perception.pipeline", "tamwg_mj.api", "tamwg_mj.runner.experiment",
@@ -58,3 +59,7 @@ try:
     _warm()
 except BaseException:      # a KeyboardInterrupt as the server starts: the sweep reports it
     pass
+# What is loaded now lives as long as the process: out of the collector's scans, a seed's
+# full collections are ~1 ms, not ~50 (and forked seeds share those pages, as Python's gc
+# documentation advises before a fork).
+gc.freeze()
