@@ -6,7 +6,7 @@ box of a few hundred pixels.
 OpenCV labels by 2 x 2 blocks (Bolelli's and Grana's algorithms), so its components are
 numbered in the order of each one's first block in block-raster order, not of its first pixel;
 this loop labels pixel by pixel with union-find and then numbers the components that way.
-``tests/test_perception_kernels.py`` checks it against OpenCV on random masks.
+``tests/test_perception_fast_paths.py`` checks it against OpenCV on random masks.
 """
 
 from __future__ import annotations
