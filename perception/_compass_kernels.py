@@ -12,6 +12,8 @@ import math
 import numba
 import numpy as np
 
+from perception._remainder import np_mod
+
 _DEG = math.pi / 180.0      # numpy's radians: x * (pi / 180)
 _RAD = 180.0 / math.pi      # numpy's degrees: x * (180 / pi)
 
@@ -67,9 +69,8 @@ def wall_votes(turn: np.ndarray, a1: np.ndarray, l1: np.ndarray, l2: np.ndarray,
     for i in range(n):
         if abs(turn[i]) < straight_rad and l1[i] < pair_max and l2[i] < pair_max \
                 and l1[i] > 1e-4 and dist[i] < reach:
-            # (a float % here is Python's, which is numpy's: fmod, then the divisor's sign)
-            off = (-(a1[i] * _RAD) + 22.5) % 45.0 - 22.5
-            d = (off - guess_deg + 22.5) % 45.0 - 22.5
+            off = np_mod(-(a1[i] * _RAD) + 22.5, 45.0) - 22.5
+            d = np_mod(off - guess_deg + 22.5, 45.0) - 22.5
             if abs(d) <= span_deg:
                 dev[m] = d
                 w[m] = l1[i]

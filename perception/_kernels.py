@@ -15,6 +15,7 @@ import numba
 import numpy as np
 
 from perception._band_kernels import band_table, band_table_full  # noqa: F401
+from perception._remainder import np_mod
 from perception._components import components  # noqa: F401
 from perception._compass_kernels import fan_steps, fan_usable, wall_votes  # noqa: F401
 from perception._image_kernels import (blob_measures, colour_labels, frame_stats,  # noqa: F401
@@ -170,20 +171,6 @@ def spike_filter(r: np.ndarray, lo: float, hi: float, half: int, spike_abs: floa
             med = (win[cnt // 2 - 1] + win[cnt // 2]) / 2
         out[i] = np.nan if med - x > spike_abs + spike_rel * med else x
     return out
-
-
-@numba.njit(cache=True, nogil=True)
-def np_mod(x: float, y: float) -> float:
-    """``np.remainder`` of two floats (numpy's npy_divmod: fmod, then the divisor's sign)."""
-    mod = np.fmod(x, y)
-    if y == 0:
-        return mod
-    if mod != 0:
-        if (y < 0) != (mod < 0):
-            mod += y
-    else:
-        mod = np.copysign(0.0, y)
-    return mod
 
 
 @numba.njit(cache=True, nogil=True)

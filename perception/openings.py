@@ -219,12 +219,16 @@ def refine_axis_offset(ranges: np.ndarray, angles_deg: np.ndarray, guess_deg: fl
     keep = np.abs(dev) <= span_deg
     if not keep.any():
         return None
-    order = dev[keep].argsort()
-    w = l1[use][keep][order]
-    cum = w.cumsum()
-    median = float(dev[keep][order][int(np.searchsorted(cum, cum[-1] / 2))])
-    # Trust it only when several walls' pieces agree (noisy ranges break that: no reading).
-    if np.count_nonzero(np.abs(dev[keep] - median) <= COMPASS_AGREE_DEG) < COMPASS_MIN_AGREE:
+    return _agreed_offset(dev[keep], l1[use][keep], guess_deg)
+
+
+def _agreed_offset(dev: np.ndarray, w: np.ndarray, guess_deg: float) -> float | None:
+    """The wall pieces' weighted median offset from the guess, as the heading offset; None
+    unless several pieces agree (noisy ranges break that: no reading)."""
+    order = dev.argsort()
+    cum = w[order].cumsum()
+    median = float(dev[order][int(np.searchsorted(cum, cum[-1] / 2))])
+    if np.count_nonzero(np.abs(dev - median) <= COMPASS_AGREE_DEG) < COMPASS_MIN_AGREE:
         return None
     return float((guess_deg + median + 22.5) % 45.0 - 22.5)
 
@@ -244,17 +248,10 @@ def _refine_compiled(kern, a: np.ndarray, r: np.ndarray, guess_deg: float,
     a1, a2 = np.arctan2(d1[:, 1], d1[:, 0]), np.arctan2(d2[:, 1], d2[:, 0])
     turn = np.exp(1j * (a2 - a1))
     dev, w = kern.wall_votes(np.arctan2(turn.imag, turn.real), a1, np.hypot(*d1.T),
-                                   np.hypot(*d2.T), np.hypot(pts[:, 0], pts[:, 1]),
-                                   _STRAIGHT_RAD, WALL_PAIR_MAX_M, ORIENTATION_REACH_M,
-                                   float(guess_deg), float(span_deg))
-    if not dev.size:
-        return None
-    order = dev.argsort()
-    cum = w[order].cumsum()
-    median = float(dev[order][int(np.searchsorted(cum, cum[-1] / 2))])
-    if np.count_nonzero(np.abs(dev - median) <= COMPASS_AGREE_DEG) < COMPASS_MIN_AGREE:
-        return None
-    return float((guess_deg + median + 22.5) % 45.0 - 22.5)
+                             np.hypot(*d2.T), np.hypot(pts[:, 0], pts[:, 1]), _STRAIGHT_RAD,
+                             WALL_PAIR_MAX_M, ORIENTATION_REACH_M, float(guess_deg),
+                             float(span_deg))
+    return _agreed_offset(dev, w, guess_deg) if dev.size else None
 
 
 _ORIGIN = np.zeros((1, 2))

@@ -6,6 +6,8 @@ tests/test_perception_kernels.py, whose helpers these use.)"""
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 
 import cv2
 import numpy as np
@@ -101,3 +103,15 @@ def test_components_are_opencvs() -> None:
             assert got[0] == n and same(got[1], labels) and same(got[2], stats), i
     finally:
         cv2.setNumThreads(threads)
+
+
+def test_loading_the_kernels_loads_every_one_of_them() -> None:
+    # perception.pipeline.warm_up runs each compiled loop once, so that no decision of a run
+    # pays a load (the robot's wall compass among them); in a fresh interpreter.
+    code = ("import numba\nfrom perception import compiled\nk = compiled.kernels()\n"
+            "print(sorted(n for n in dir(k) if not n.startswith('_') and "
+            "isinstance(getattr(k, n), numba.core.dispatcher.Dispatcher) and "
+            "not getattr(k, n).signatures))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=300, check=True).stdout
+    assert out.strip() == "['np_mod']"      # called only from within the other loops

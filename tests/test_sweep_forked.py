@@ -67,15 +67,17 @@ def test_the_warm_server_has_one_thread() -> None:
     # cv2.setNumThreads(1) waited for a worker thread that the fork had not copied.
     # And the server has loaded perception's kernels, so its forks need not.
     # Its loaded objects are frozen out of the collector's scans (a seed's full collection
-    # took 50 ms with them).
+    # took 50 ms with them), and the config writer has read its comments.
     code = ("import gc, tamwg_mj.sweep.warm\n"
             "from perception import compiled\n"
             "print(next(l.split()[1] for l in open('/proc/self/status') "
             "if l.startswith('Threads:')), compiled._KERNELS is not None, "
-            "gc.get_freeze_count() > 100_000)")
+            "gc.get_freeze_count() > 100_000, "
+            "__import__('tamwg_mj.config.dump').config.dump._module_classes.cache_info()"
+            ".currsize > 0)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=300, check=True).stdout
-    assert out.split() == ["1", "True", "True"]
+    assert out.split() == ["1", "True", "True", "True"]
 
 
 @pytest.mark.render
